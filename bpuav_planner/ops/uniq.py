@@ -1,0 +1,111 @@
+"""MATLAB ``sortrows`` / ``unique(X, 'rows')`` semantics, implemented explicitly (spec §0.2, §9.3 F4).
+
+Rows are compared lexicographically, column 0 first; NaN sorts after every number (MATLAB
+``sortrows`` ascending) and NaNs compare equal to each other for the ordering. The sort is a
+stable bottom-up merge sort, so ties keep their index order.
+"""
+from typing import Tuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from bpuav_planner._jit import jit
+from bpuav_planner.ops.inputs import as_matrix
+
+
+@jit
+def _row_cmp(A, i, j):
+    """-1, 0, 1 as row i sorts before, equal to, after row j (NaN last)."""
+    for c in range(A.shape[1]):
+        a = A[i, c]
+        b = A[j, c]
+        if a < b:
+            return -1
+        if a > b:
+            return 1
+        a_nan = a != a
+        b_nan = b != b
+        if a_nan != b_nan:
+            return 1 if a_nan else -1
+    return 0
+
+
+@jit
+def _lex_argsort(A):
+    """Stable lexicographic argsort of the rows of A (bottom-up merge sort)."""
+    n = A.shape[0]
+    order = np.arange(n)
+    buf = np.empty(n, dtype=np.int64)
+    width = 1
+    while width < n:
+        lo = 0
+        while lo < n:
+            mid = min(lo + width, n)
+            hi = min(lo + 2 * width, n)
+            i = lo
+            j = mid
+            k = lo
+            while i < mid and j < hi:
+                # "<=" on the left run keeps equal rows in index order (stability).
+                if _row_cmp(A, order[i], order[j]) <= 0:
+                    buf[k] = order[i]
+                    i += 1
+                else:
+                    buf[k] = order[j]
+                    j += 1
+                k += 1
+            while i < mid:
+                buf[k] = order[i]
+                i += 1
+                k += 1
+            while j < hi:
+                buf[k] = order[j]
+                j += 1
+                k += 1
+            lo += 2 * width
+        order, buf = buf, order
+        width *= 2
+    return order
+
+
+@jit
+def _unique_from_order(A, order):
+    """First occurrences (in sorted order) and inverse map, from a stable lexicographic order."""
+    n = order.shape[0]
+    first = np.empty(n, dtype=np.int64)
+    inverse = np.empty(n, dtype=np.int64)
+    u = -1
+    for p in range(n):
+        i = order[p]
+        if p == 0 or _row_cmp(A, order[p - 1], i) != 0:
+            u += 1
+            # The stable order puts the smallest index of each group first: MATLAB's 'first'.
+            first[u] = i
+        inverse[i] = u
+    return first[:u + 1].copy(), inverse
+
+
+def lex_argsort(A: ArrayLike) -> np.ndarray:
+    """Stable lexicographic row order of ``A`` (MATLAB ``[~, order] = sortrows(A)``, spec §0.2)."""
+    M = as_matrix('A', A, allow_nan=True)
+    return _lex_argsort(M)
+
+
+def unique_rows_first(F: ArrayLike, return_inverse: bool = False) -> Tuple[np.ndarray, ...]:
+    """MATLAB ``[U, first, inverse] = unique(F, 'rows')`` as 0-based indices (spec §0.2, §9.3 F4).
+
+    Returns ``(order, first)`` or, with ``return_inverse``, ``(order, first, inverse)``:
+
+    * ``order`` (n,): stable lexicographic order of all rows (``sortrows``'s second output);
+    * ``first`` (u,): for each unique row, in lexicographic ascending order, the index of its
+      first occurrence, so ``F[first]`` is MATLAB's ``U``;
+    * ``inverse`` (n,): ``F[i] == F[first[inverse[i]]]``.
+
+    NaN rows sort last; NaNs compare equal here (MATLAB would keep every NaN row apart).
+    """
+    M = as_matrix('F', F, allow_nan=True)
+    order = _lex_argsort(M)
+    first, inverse = _unique_from_order(M, order)
+    if return_inverse:
+        return order, first, inverse
+    return order, first

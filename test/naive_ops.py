@@ -1,0 +1,246 @@
+"""Naive twins of bpuav_planner.ops / .metrics: plain Python, straight from the spec's wording.
+
+Used only by the tests (and bench/sort_speed.py) to cross-check the numba kernels. Fronts use
+the package's UNRANKED for "inf"; operators consume the rng in the documented draw order.
+"""
+import itertools
+import math
+
+import numpy as np
+
+UNRANKED = np.iinfo(np.int64).max
+
+
+def dominates(a, b) -> bool:
+    """a <= b everywhere and a != b (minimisation), spec §5.3."""
+    return all(x <= y for x, y in zip(a, b)) and any(x < y for x, y in zip(a, b))
+
+
+def nd_sort(F, n_sort=None):
+    """Peel non-dominated layers off the remaining rows until min(n_sort, n) rows have one."""
+    rows = [tuple(r) for r in np.asarray(F, dtype=float)]
+    n = len(rows)
+    target = n if n_sort is None or n_sort >= n else math.ceil(n_sort)
+    front = [UNRANKED] * n
+    remaining = list(range(n))
+    done = 0
+    last = 0
+    while done < target:
+        last += 1
+        layer = [i for i in remaining if not any(dominates(rows[j], rows[i]) for j in remaining)]
+        for i in layer:
+            front[i] = last
+        done += len(layer)
+        remaining = [i for i in remaining if front[i] == UNRANKED]
+    return np.array(front, dtype=np.int64), last
+
+
+def party_ranks(F, party_columns):
+    F = np.asarray(F, dtype=float)
+    return np.column_stack([nd_sort(F[:, list(c)])[0] for c in party_columns]).astype(np.int64)
+
+
+def mpnds(F, party_columns, n_sort=None):
+    """Spec §5.7.1 as groups: per level L, "worst L, not all equal", then "all equal to L"."""
+    R = party_ranks(F, party_columns)
+    n = len(R)
+    target = n if n_sort is None or n_sort >= n else n_sort
+    front = [UNRANKED] * n
+    done = 0
+    last = 0
+    for level in range(1, int(R.max()) + 1):
+        for all_equal in (False, True):
+            if done >= target:
+                break
+            group = [i for i in range(n) if R[i].max() == level and (R[i].min() == level) == all_equal]
+            if group:
+                last += 1
+                for i in group:
+                    front[i] = last
+                done += len(group)
+    return np.array(front, dtype=np.int64), last
+
+
+def unique_rows_first(F):
+    """(order, first, inverse) of MATLAB unique(F, 'rows') with Python's stable sort."""
+    rows = [tuple(r) for r in np.asarray(F, dtype=float)]
+    order = sorted(range(len(rows)), key=lambda i: rows[i])
+    uniq = []
+    first = []
+    for i in order:
+        if not uniq or uniq[-1] != rows[i]:
+            uniq.append(rows[i])
+            first.append(i)
+    inverse = [uniq.index(r) for r in rows]
+    return np.array(order), np.array(first, dtype=np.int64), np.array(inverse, dtype=np.int64)
+
+
+def level_sort2(R, n_sort=None):
+    """LevelSort2.m exactly as spec §5.7.3 lists its steps."""
+    R = np.asarray(R, dtype=np.int64)
+    n, k = R.shape
+    target = n if n_sort is None or n_sort >= n else n_sort
+    _, first, inverse = unique_rows_first(R)
+    U = R[first]
+    cnt = [int((inverse == u).sum()) for u in range(len(U))]
+    S = np.array([[int((R[:, c] < U[u, c]).sum()) for c in range(k)] for u in range(len(U))])
+    best = int(np.argmin(S.sum(axis=1)))
+
+    def level_dominates(a, b):
+        if dominates(U[a], U[b]):
+            return True
+        sa, sb = sorted(S[a]), sorted(S[b])
+        return sb[0] != 1 and sa[0] != 1 and all(x < y for x, y in zip(sa, sb))
+
+    layer = [0] * len(U)
+    layer[best] = 1
+    K = 0
+    while sum(c for c, f in zip(cnt, layer) if f) < target:
+        K += 1
+        for b in range(len(U)):
+            if layer[b] == 0 and not any(layer[a] == K and level_dominates(a, b) for a in range(len(U))):
+                layer[b] = K
+    front = np.array([layer[inverse[i]] or UNRANKED for i in range(n)], dtype=np.int64)
+    return front, max(K, 1)
+
+
+def crowding_distance(F, front, variant):
+    """The CrowdingDistance.m loop of spec §5.4, one variant's denominator (or 'zero', F3)."""
+    F = np.asarray(F, dtype=float)
+    n, m = F.shape
+    cd = [0.0] * n
+    for f in sorted(set(int(v) for v in front) - {UNRANKED}):
+        members = [i for i in range(n) if front[i] == f]
+        for c in range(m):
+            vals = [F[i, c] for i in members]
+            hi, lo = max(vals), min(vals)
+            den = {'nan': hi - lo, 'zero': hi - lo, 'eps64': (hi + 1e-64) - lo + 1e-64,
+                   'aima': (hi + 1e-64) - lo}[variant]
+            rank = sorted(range(len(members)), key=lambda t: vals[t])
+            cd[members[rank[0]]] = math.inf
+            cd[members[rank[-1]]] = math.inf
+            for j in range(1, len(members) - 1):
+                step = vals[rank[j + 1]] - vals[rank[j - 1]]
+                if variant == 'zero' and den == 0:
+                    continue
+                cd[members[rank[j]]] += step / den if den != 0 else (math.nan if step == 0 else math.inf)
+    return np.array(cd)
+
+
+def tournament_selection(rng, front, cd, n):
+    """Rank by (front, -cd) with NaN last inside a front; winners of draws (2j, 2j+1)."""
+    def key(i):
+        neg = -cd[i]
+        return (int(front[i]), math.isnan(neg), 0.0 if math.isnan(neg) else neg)
+    order = sorted(range(len(front)), key=key)
+    rank = {i: p for p, i in enumerate(order)}
+    draws = rng.integers(0, len(front), size=2 * n, dtype=np.int64)
+    return np.array([a if rank[a] <= rank[b] else b for a, b in zip(draws[0::2], draws[1::2])])
+
+
+def _pm_gene(x, lo, up, site, mu, prob, eta):
+    x = min(max(x, lo), up)
+    span = up - lo
+    if site < prob and span > 0:
+        if mu <= 0.5:
+            x += span * ((2 * mu + (1 - 2 * mu) * (1 - (x - lo) / span) ** (eta + 1)) ** (1 / (eta + 1)) - 1)
+        else:
+            x += span * (1 - (2 * (1 - mu) + 2 * (mu - 0.5) * (1 - (up - x) / span) ** (eta + 1)) ** (1 / (eta + 1)))
+    return x
+
+
+def polynomial_mutation(rng, X, lower, upper, eta_m=20, prob=None):
+    X = np.asarray(X, dtype=float)
+    n, d = X.shape
+    p = 1 / d if prob is None else prob
+    site = rng.random((n, d))
+    mu = rng.random((n, d))
+    return np.array([[_pm_gene(X[i, j], lower[j], upper[j], site[i, j], mu[i, j], p, eta_m)
+                      for j in range(d)] for i in range(n)]).reshape(n, d)
+
+
+def sbx(rng, P, lower, upper, eta_c=20, eta_m=20, exponent=-2.0, both=True):
+    """GA.m (both children, exponent -2) / OperatorGAhalf.m (child A, exponent -1)."""
+    P = np.asarray(P, dtype=float)
+    n, d = len(P) // 2, P.shape[1]
+    mu = rng.random((n, d))
+    s = rng.integers(0, 2, size=(n, d), dtype=np.int64)
+    w = rng.random((n, d))
+    A, B = [], []
+    for i in range(n):
+        ra, rb = [], []
+        for j in range(d):
+            if mu[i, j] <= 0.5:
+                beta = (2 * mu[i, j]) ** (1 / (eta_c + 1))
+            else:
+                beta = (2 - 2 * mu[i, j]) ** (exponent / (eta_c + 1))
+            beta *= (-1) ** s[i, j]
+            if w[i, j] < 0.5:
+                beta = 1.0
+            p1, p2 = P[i, j], P[n + i, j]
+            ra.append((p1 + p2) / 2 + beta * (p1 - p2) / 2)
+            rb.append((p1 + p2) / 2 - beta * (p1 - p2) / 2)
+        A.append(ra)
+        B.append(rb)
+    children = np.array(A + B if both else A).reshape(-1, d)
+    return polynomial_mutation(rng, children, lower, upper, eta_m)
+
+
+def de(rng, C, diffs, CR, F, lower, upper, eta_m=20):
+    """clone/k/bin: diffs is a list of (Aa, Ab) pairs; y[site] += sum F (Aa - Ab)."""
+    C = np.asarray(C, dtype=float)
+    n, d = C.shape
+    u = rng.random((n, d))
+    forced = rng.integers(0, d, size=n, dtype=np.int64)
+    Y = C.copy()
+    for i in range(n):
+        site = [j for j in range(d) if u[i, j] < CR] or [int(forced[i])]
+        for j in site:
+            Y[i, j] += sum(F * (a[i, j] - b[i, j]) for a, b in diffs)
+    return polynomial_mutation(rng, Y, lower, upper, eta_m)
+
+
+def hypervolume(S, ref):
+    """Exact HV by counting the cells of the coordinate grid that some point dominates."""
+    S = [tuple(p) for p in np.asarray(S, dtype=float) if all(x < r for x, r in zip(p, ref))]
+    if not S:
+        return 0.0
+    m = len(ref)
+    axes = [sorted(set(p[c] for p in S) | {ref[c]}) for c in range(m)]
+    total = 0.0
+    for cell in itertools.product(*[range(len(a) - 1) for a in axes]):
+        corner = [axes[c][cell[c]] for c in range(m)]
+        if any(all(p[c] <= corner[c] for c in range(m)) for p in S):
+            total += math.prod(axes[c][cell[c] + 1] - axes[c][cell[c]] for c in range(m))
+    return total
+
+
+def igd_gd(PF, S, party_columns):
+    """Spec §7.4 with explicit double loops."""
+    PF = np.asarray(PF, dtype=float)
+    S = np.asarray(S, dtype=float)
+    dist = np.array([[sum(math.dist(PF[a, list(c)], S[b, list(c)]) for c in party_columns)
+                      for b in range(len(S))] for a in range(len(PF))])
+    return dist.min(axis=1).mean(), math.sqrt((dist.min(axis=0) ** 2).sum()) / len(S)
+
+
+def nd_sort_matrix(F):
+    """Full layer sort from the (n, n) dominance matrix (numpy, O(n^2) memory): a faster naive twin."""
+    F = np.asarray(F, dtype=float)
+    le = np.ones((len(F), len(F)), dtype=bool)
+    lt = np.zeros((len(F), len(F)), dtype=bool)
+    for c in range(F.shape[1]):
+        le &= F[:, None, c] <= F[None, :, c]
+        lt |= F[:, None, c] < F[None, :, c]
+    dom = le & lt  # dom[a, b]: a dominates b
+    count = dom.sum(axis=0)
+    front = np.full(len(F), UNRANKED, dtype=np.int64)
+    layer = 0
+    current = np.flatnonzero(count == 0)
+    while current.size:
+        layer += 1
+        front[current] = layer
+        count = count - dom[current].sum(axis=0)
+        count[front != UNRANKED] = -1
+        current = np.flatnonzero(count == 0)
+    return front, layer
