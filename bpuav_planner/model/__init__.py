@@ -1,0 +1,20 @@
+"""The BP-UAVPP model: scenario, path encoding, the seven objectives and the constraints (spec §1-§4).
+
+>>> from bpuav_planner.model import load_preset, build_problem
+>>> problem = build_problem(load_preset('paper'), case=1)
+>>> F = problem.evaluate(X)            # X (n, problem.n_var) -> (n, 4) penalised
+"""
+from bpuav_planner.model.cases import CASES
+from bpuav_planner.model.city import City, generate_city
+from bpuav_planner.model.decoding import Trajectory
+from bpuav_planner.model.frame import WalkFrame, walk_frame
+from bpuav_planner.model.objectives import PENALTY, RAW_OBJECTIVES, VIOLATIONS
+from bpuav_planner.model.presets import PRESETS, default_scenario, load_preset, scenario_from_settings
+from bpuav_planner.model.problem import Evaluation, Problem, build_problem
+from bpuav_planner.model.scenario import ModelSwitches, Scenario, ScenarioError, UavParameters
+from bpuav_planner.model.scenario_io import load_reference_json, load_scenario, save_scenario
+
+__all__ = ['CASES', 'City', 'Evaluation', 'ModelSwitches', 'PENALTY', 'PRESETS', 'Problem',
+           'RAW_OBJECTIVES', 'Scenario', 'ScenarioError', 'Trajectory', 'UavParameters', 'VIOLATIONS',
+           'WalkFrame', 'build_problem', 'default_scenario', 'generate_city', 'load_preset',
+           'load_reference_json', 'load_scenario', 'save_scenario', 'scenario_from_settings', 'walk_frame']

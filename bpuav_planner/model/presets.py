@@ -1,0 +1,130 @@
+"""Named scenarios: the drivers ``test.m`` and ``main_2.m`` and the ``paper`` preset (spec §1.9, §9 S7).
+
+A preset is a small settings mapping (the same keys as the YAML files in
+``config/scenarios/``): the city (generator ``data_2`` and its seed, or a
+scenario file), start/goal cells, UHPs, limits (angles in degrees, converted
+as the drivers do, ``deg/360*2*pi``), UAV parameters, and the switches
+(``reference``, ``paper`` or a mapping of switch names).
+
+* ``test``: test.m: goal (48, 48), v = 20, beta_max = 45 deg, y-genes >= -1, D = 96.
+* ``main2``: main_2.m: goal (44, 44), v = 10, beta_max = 30 deg, y-genes >= -2, D = 88.
+* ``paper``: test.m's geometry and constraints with the paper's v = 10 and every
+  slip of spec §9.1 corrected (Euclidean traffic distance, joules, dz+ W g,
+  P_crash = 3.42e-4, noise not normalised, direct UHP distance). The paper's
+  "88 variables" only fits main_2.m's goal (45, 45); this preset has D = 96.
+"""
+import copy
+import functools
+import math
+from pathlib import Path
+
+import yaml
+
+from bpuav_planner.model.city import City, generate_city, uhp_metres
+from bpuav_planner.model.scenario import ModelSwitches, Scenario, ScenarioError, UavParameters
+from bpuav_planner.model.scenario_io import load_reference_json, load_scenario
+
+_TEST = {
+    'name': 'test',
+    'city': {'generator': 'data_2', 'seed': 12},
+    'start': [0, 0], 'goal': [48, 48],
+    'uhps': 'reference',
+    'cell_size': 100.0, 'min_altitude': 5.0, 'max_altitude': 141.0,
+    'alpha_max_deg': 60.0, 'beta_max_deg': 45.0,
+    'y_step': 3, 'y_lower': -1, 'uhp_radius': 500.0,
+    'uav': {'v': 20.0},
+    'switches': 'reference',
+}
+PRESETS = {
+    'test': _TEST,
+    'main2': {**_TEST, 'name': 'main2', 'goal': [44, 44], 'beta_max_deg': 30.0, 'y_lower': -2,
+              'uav': {'v': 10.0}},
+    'paper': {**_TEST, 'name': 'paper', 'uav': {'v': 10.0}, 'switches': 'paper'},
+}
+_SETTINGS = {'name', 'city', 'start', 'goal', 'uhps', 'cell_size', 'min_altitude', 'max_altitude',
+             'alpha_max_deg', 'beta_max_deg', 'y_step', 'y_lower', 'uhp_radius', 'height_mu',
+             'height_sigma', 'uav', 'switches'}
+
+
+@functools.lru_cache(maxsize=8)
+def _city(seed: int, traffic_bracket_slip: bool) -> City:
+    return generate_city(seed, traffic_bracket_slip)
+
+
+def _switches(value) -> ModelSwitches:
+    if value == 'reference':
+        return ModelSwitches.reference()
+    if value == 'paper':
+        return ModelSwitches.paper()
+    if isinstance(value, dict):
+        try:
+            return ModelSwitches(**value)
+        except TypeError as exc:
+            raise ScenarioError('switches', f'unknown switch: {exc}') from None
+    raise ScenarioError('switches', f"must be 'reference', 'paper' or a mapping, got {value!r}")
+
+
+def scenario_from_settings(settings: dict) -> Scenario:
+    """Build a validated Scenario from a preset mapping (module docstring; spec §1.7 fields)."""
+    if not isinstance(settings, dict):
+        raise ScenarioError('settings', f'must be a mapping, got {type(settings).__name__}')
+    unknown = set(settings) - _SETTINGS
+    if unknown:
+        raise ScenarioError(sorted(unknown)[0], f'unknown setting; known: {", ".join(sorted(_SETTINGS))}')
+    switches = _switches(settings.get('switches', 'reference'))
+    city = settings.get('city', {'generator': 'data_2', 'seed': 12})
+    if not isinstance(city, dict) or city.get('generator') != 'data_2':
+        raise ScenarioError('city', f"must be {{generator: data_2, seed: N}}, got {city!r}")
+    seed = city.get('seed', 12)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ScenarioError('city.seed', f'must be an integer, got {seed!r}')
+    c = _city(seed, switches.traffic_bracket_slip)
+    uhps = settings.get('uhps', 'reference')
+    uav = settings.get('uav', {})
+    if not isinstance(uav, dict):
+        raise ScenarioError('uav', f'must be a mapping, got {uav!r}')
+    try:
+        uav = UavParameters(**uav)
+    except TypeError as exc:
+        raise ScenarioError('uav', f'unknown parameter: {exc}') from None
+    fields = {k: settings[k] for k in ('cell_size', 'min_altitude', 'max_altitude', 'y_step', 'y_lower',
+                                       'uhp_radius', 'height_mu', 'height_sigma', 'name') if k in settings}
+    for key in ('alpha_max', 'beta_max'):
+        if key + '_deg' in settings:
+            deg = settings[key + '_deg']
+            if isinstance(deg, bool) or not isinstance(deg, (int, float)):
+                raise ScenarioError(key + '_deg', f'must be a number of degrees, got {deg!r}')
+            fields[key] = deg / 360 * 2 * math.pi
+    return Scenario(population=c.population, traffic=c.traffic, buildings=c.buildings,
+                    start=settings.get('start'), goal=settings.get('goal'),
+                    uhps=uhp_metres() if uhps == 'reference' else uhps,
+                    uav=uav, switches=switches, **fields)
+
+
+def load_preset(name: str) -> Scenario:
+    """Scenario of preset ``name`` ('test', 'main2', 'paper') or of a file.
+
+    A path ending in .yaml/.yml is read as preset settings, .npz as the own
+    scenario format, .json as the reference data struct.
+    """
+    if name in PRESETS:
+        return scenario_from_settings(copy.deepcopy(PRESETS[name]))
+    path = Path(name)
+    if path.suffix in ('.yaml', '.yml'):
+        try:
+            settings = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as exc:
+            raise ScenarioError('file', f'{path} is not valid YAML: {exc}') from None
+        return scenario_from_settings(settings)
+    if path.suffix == '.npz':
+        return load_scenario(path)
+    if path.suffix == '.json':
+        return load_reference_json(path)
+    raise ScenarioError('preset', f'unknown preset {name!r}; presets: {", ".join(PRESETS)}, '
+                        'or a .yaml/.npz/.json file')
+
+
+def default_scenario() -> Scenario:
+    """The ``paper`` preset (the project's default scenario)."""
+    return load_preset('paper')
+

@@ -1,0 +1,158 @@
+"""The BP-UAVPP as an optimisation problem: bounds, batched evaluation, penalty (spec §2-§4).
+
+``Problem.evaluate(X)`` is the algorithms' hot path: one kernel call for the
+whole population, then the objective sums and the ``+ cv * 1e32`` penalty.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from bpuav_planner.model.cases import CASE_PARTY_NAMES, case_parties, parse_objective, parse_parties
+from bpuav_planner.model.decoding import Trajectory, decode_vector, turn_table
+from bpuav_planner.model.frame import walk_frame
+from bpuav_planner.model.objectives import (PENALTY, RAW_OBJECTIVES, _evaluate_kernel, kernel_constants,
+                                            risk_layers)
+from bpuav_planner.model.scenario import Scenario, ScenarioError
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """Everything one evaluation computes (spec §3-§4, recommendation C1).
+
+    ``F`` penalised (n, M); ``objectives`` unpenalised (n, M); ``raw`` (n, 7) in
+    ``RAW_OBJECTIVES`` order; ``violation`` (n, 4) = (cv_alpha, cv_beta, cv_s,
+    cv_dist); ``cv`` (n,) = ((cv_alpha + cv_beta) + cv_s) + cv_dist; ``feasible`` = cv == 0.
+    """
+
+    F: np.ndarray
+    objectives: np.ndarray
+    raw: np.ndarray
+    violation: np.ndarray
+    cv: np.ndarray
+    feasible: np.ndarray
+
+
+class Problem:
+    """A scenario with its parties' objectives; immutable after construction.
+
+    Attributes: ``scenario``, ``frame`` (:class:`~.frame.WalkFrame`), ``n_var``,
+    ``lower``, ``upper`` (D,), ``n_obj``, ``party_columns``, ``objective_names``,
+    ``party_names``.
+    """
+
+    def __init__(self, scenario: Scenario, parties: tuple, party_names: tuple) -> None:
+        """Precompute bounds, turn table, kernel constants and objective columns."""
+        self.scenario = scenario
+        self.frame = walk_frame(scenario.start, scenario.goal, scenario.shape)
+        B = self.frame.segments
+        self.n_var = 2 * B
+        lower = np.zeros(self.n_var)
+        upper = np.ones(self.n_var)
+        lower[:B - 1] = scenario.y_lower
+        upper[:B - 1] = scenario.y_step
+        lower.setflags(write=False)
+        upper.setflags(write=False)
+        self.lower, self.upper = lower, upper
+        self.objective_names = tuple(name for party in parties for name in party)
+        self.n_obj = len(self.objective_names)
+        columns, start = [], 0
+        for party in parties:
+            columns.append(tuple(range(start, start + len(party))))
+            start += len(party)
+        self.party_columns = tuple(columns)
+        self.party_names = tuple(party_names)
+        self._sums = tuple(parse_objective(name) for name in self.objective_names)
+        need = np.zeros(len(RAW_OBJECTIVES), dtype=np.bool_)
+        for cols in self._sums:
+            need[list(cols)] = True
+        self._need = need
+        self._need_all = np.ones(len(RAW_OBJECTIVES), dtype=np.bool_)
+        self._lo_turn, self._hi_turn = turn_table(scenario.y_step, scenario.alpha_max)
+        self._constants = kernel_constants(scenario)
+        self._uhp_norm2 = np.array([(u[0] * u[0] + u[1] * u[1]) + u[2] * u[2] for u in scenario.uhps])
+        crash_pop, vehicle_risk = risk_layers(scenario)
+        self._layers = tuple(np.ascontiguousarray(a) for a in
+                             (scenario.buildings, scenario.population, crash_pop, vehicle_risk, scenario.uhps))
+
+    def __repr__(self) -> str:
+        """Short description: objectives per party and the size."""
+        parties = ', '.join(f'{n}={[self.objective_names[c] for c in cols]}'
+                            for n, cols in zip(self.party_names, self.party_columns))
+        return f'Problem({parties}, n_var={self.n_var})'
+
+    def _kernel(self, X: np.ndarray, need: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X = np.ascontiguousarray(X, dtype=np.float64)
+        if X.ndim == 1:
+            X = X[None, :]
+        if X.ndim != 2 or X.shape[1] != self.n_var:
+            raise ScenarioError('X', f'must have shape (n, {self.n_var}), got {X.shape}')
+        if np.isnan(X).any():     # +-inf are clipped to the bounds like any value; NaN has no place
+            raise ScenarioError('X', f'contains NaN in rows {np.nonzero(np.isnan(X).any(axis=1))[0][:5].tolist()}')
+        fr, (buildings, population, crash_pop, vehicle_risk, uhps) = self.frame, self._layers
+        a, b = fr.walk_axis, fr.cross_axis
+        raw = np.empty((X.shape[0], len(RAW_OBJECTIVES)))
+        viol = np.empty((X.shape[0], 4))
+        _evaluate_kernel(X, self.lower, self.upper, fr.segments, a, fr.walk_sign, fr.cross_sign,
+                         fr.cross_size, fr.start[a], fr.start[b], fr.goal[b], self._lo_turn,
+                         self._hi_turn, self.scenario.y_step, buildings, population, crash_pop, vehicle_risk, uhps,
+                         self._uhp_norm2, self._constants,
+                         self.scenario.switches.uhp_distance_expansion, need, raw, viol)
+        return raw, viol
+
+    def _combine(self, raw: np.ndarray, viol: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        objectives = np.empty((raw.shape[0], self.n_obj))
+        for j, cols in enumerate(self._sums):
+            acc = raw[:, cols[0]].copy()
+            for col in cols[1:]:
+                acc += raw[:, col]
+            objectives[:, j] = acc
+        cv = ((viol[:, 0] + viol[:, 1]) + viol[:, 2]) + viol[:, 3]
+        F = objectives + (cv * PENALTY)[:, None]
+        return F, objectives, cv
+
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Penalised objectives (n, M) of the rows of ``X`` (n, D), clipped to the bounds (spec §4.2)."""
+        raw, viol = self._kernel(X, self._need)
+        return self._combine(raw, viol)[0]
+
+    def evaluate_full(self, X: np.ndarray) -> Evaluation:
+        """:class:`Evaluation` of the rows of ``X``: all seven raw objectives and every violation term."""
+        raw, viol = self._kernel(X, self._need_all)
+        F, objectives, cv = self._combine(raw, viol)
+        return Evaluation(F=F, objectives=objectives, raw=raw, violation=viol, cv=cv, feasible=cv == 0)
+
+    def decode(self, x: np.ndarray) -> Trajectory:
+        """The :class:`~.decoding.Trajectory` of one decision vector (spec §2), clipped first."""
+        x = np.asarray(x, dtype=np.float64)
+        if x.shape != (self.n_var,):
+            raise ScenarioError('x', f'must have shape ({self.n_var},), got {x.shape}')
+        if np.isnan(x).any():
+            raise ScenarioError('x', 'contains NaN')
+        s = self.scenario
+        return decode_vector(x, self.lower, self.upper, self.frame, self._lo_turn, self._hi_turn,
+                             s.y_step, self._layers[0], s.min_altitude, s.max_altitude, s.cell_size)
+
+
+def build_problem(scenario: Scenario, case: int | None = None, objectives=None,
+                  party_names=None) -> Problem:
+    """A :class:`Problem` for paper ``case`` 1..6 (spec §3.3) or per-party ``objectives``.
+
+    ``objectives``: K >= 2 lists of objective names from ``RAW_OBJECTIVES`` or
+    '+'-sums of them, e.g. ``[['length+height', 'distance'], ['fatal', 'noise']]``.
+    ``party_names`` defaults to ('efficiency', 'safety') for a case and
+    ('party1', ..., 'partyK') for user lists.
+    """
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError('scenario', f'must be a Scenario, got {type(scenario).__name__}')
+    if (case is None) == (objectives is None):
+        raise ScenarioError('case', 'give exactly one of case (1..6) and objectives')
+    if case is not None:
+        parties = case_parties(case)
+        default_names = CASE_PARTY_NAMES
+    else:
+        parties = parse_parties(objectives)
+        default_names = tuple(f'party{k + 1}' for k in range(len(parties)))
+    names = default_names if party_names is None else tuple(str(n) for n in party_names)
+    if len(names) != len(parties):
+        raise ScenarioError('party_names', f'{len(names)} names for {len(parties)} parties')
+    return Problem(scenario, parties, names)

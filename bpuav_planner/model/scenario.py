@@ -1,0 +1,295 @@
+"""Scenario, UAV parameters and model switches: validated, frozen (spec §1.7, §9.1-9.2).
+
+Axis convention: axis 0 of every layer is map x (east), axis 1 map y (north);
+cell (i, j) sits at metres (i*cell_size, j*cell_size) in the model frame (the
+reference's (x-1)*100). UHPs are metres in the same frame.
+"""
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass, field
+from decimal import Decimal
+
+import numpy as np
+
+
+class ScenarioError(ValueError):
+    """Invalid scenario input; the message names the field and the reason."""
+
+    def __init__(self, field_name: str, reason: str) -> None:
+        """Record ``field`` and ``reason``; ``str(error)`` is ``'field: reason'``."""
+        super().__init__(f'{field_name}: {reason}')
+        self.field = field_name
+        self.reason = reason
+
+
+def _positive(name: str, value: float) -> float:
+    value = _finite(name, value)
+    if value <= 0:
+        raise ScenarioError(name, f'must be > 0, got {value}')
+    return value
+
+
+def _finite(name: str, value: float) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ScenarioError(name, f'must be a number, got {value!r}') from None
+    if not math.isfinite(value):
+        raise ScenarioError(name, f'must be finite, got {value}')
+    return value
+
+
+def _integer(name: str, value: int) -> int:
+    if isinstance(value, bool) or not float(value).is_integer():
+        raise ScenarioError(name, f'must be an integer, got {value!r}')
+    return int(value)
+
+
+@dataclass(frozen=True)
+class ModelSwitches:
+    """The reference slips of spec §9.1 as named booleans (True = reference behaviour).
+
+    * ``traffic_bracket_slip`` (S2): the map generator's hot-spot distance is
+      ``|dx + dy|`` (brackets slipped); False: Euclidean. Used when a preset
+      generates its city; it does not enter the objectives.
+    * ``impact_energy_in_grams`` (S9): ``E_imp = m V^2/2`` with m in grams (1000x
+      the joules); False: m in kg.
+    * ``fuel_without_g`` (S12): the fuel's climb term is ``dz+ * W``; False: the
+      paper's potential energy ``dz+ * W * g``.
+    * ``p_crash_slip`` (S8): the code's ``3.42*10e-4`` literal, i.e. ten times
+      ``UavParameters.P_crash``; False: ``P_crash`` as given.
+    * ``noise_normalised`` (S11): per-point noise is divided by the map's total
+      population (not in the paper); False: ``pop * N(h)`` as the paper writes.
+    * ``uhp_distance_expansion``: UHP distances as Octave's ``pdist2``,
+      ``sqrt(max(0, |u|^2 + |p|^2 - 2 u.p))`` (bit-exact golden data); False:
+      the direct difference ``sqrt(sum((u - p)^2))`` (MATLAB's, ~1e-13 apart).
+    """
+
+    traffic_bracket_slip: bool = True
+    impact_energy_in_grams: bool = True
+    fuel_without_g: bool = True
+    p_crash_slip: bool = True
+    noise_normalised: bool = True
+    uhp_distance_expansion: bool = True
+
+    def __post_init__(self) -> None:
+        """Reject non-booleans (a YAML 'no' string would silently be truthy)."""
+        for f in dataclasses.fields(self):
+            if not isinstance(getattr(self, f.name), (bool, np.bool_)):
+                raise ScenarioError(f'switches.{f.name}', f'must be a boolean, got {getattr(self, f.name)!r}')
+            object.__setattr__(self, f.name, bool(getattr(self, f.name)))
+
+    @classmethod
+    def reference(cls) -> 'ModelSwitches':
+        """Every slip as the reference code has it (presets ``test``, ``main2``)."""
+        return cls()
+
+    @classmethod
+    def paper(cls) -> 'ModelSwitches':
+        """Every slip corrected (preset ``paper``, spec §9 P column)."""
+        return cls(**{f.name: False for f in dataclasses.fields(cls)})
+
+
+@dataclass(frozen=True)
+class UavParameters:
+    """UAV and risk-model constants (spec §1.7, §3.1-§3.2); units as the reference uses them.
+
+    ``m`` grams, ``v`` m/s, ``g`` m/s^2, ``S_hit`` m^2 (impact and drag area),
+    ``R_I`` drag coefficient, ``R_vf`` vehicle fatality factor, ``alpha``,
+    ``beta`` J, ``S_c`` sheltering factor, ``P_crash`` crash probability (the
+    intended value; see ``ModelSwitches.p_crash_slip``), ``rho_a`` g/m^3,
+    ``rotor_area`` m^2 and ``rotors`` of the fuel model, and the noise model
+    ``noise_k * noise_L_h / ((h/noise_ft)^2 + noise_d^2)`` cut to 0 below ``noise_floor``.
+    """
+
+    m: float = 1380.0
+    v: float = 20.0
+    g: float = 9.8
+    S_hit: float = 0.0188
+    R_I: float = 0.3
+    R_vf: float = 0.27
+    alpha: float = 1e6
+    beta: float = 100.0
+    S_c: float = 0.5
+    P_crash: float = 3.42e-4
+    rho_a: float = 1225.0
+    rotor_area: float = 0.1
+    rotors: float = 4.0
+    noise_k: float = 1.5499e4
+    noise_L_h: float = 55.0
+    noise_d: float = 88.0
+    noise_ft: float = 0.348
+    noise_floor: float = 40.0
+
+    def __post_init__(self) -> None:
+        """Validate: all finite, physical ones positive, probabilities in [0, 1]."""
+        for f in dataclasses.fields(self):
+            name = f'uav.{f.name}'
+            if f.name in ('R_vf', 'P_crash'):
+                value = _finite(name, getattr(self, f.name))
+                if not 0.0 <= value <= 1.0:
+                    raise ScenarioError(name, f'must be in [0, 1], got {value}')
+            elif f.name == 'noise_floor':
+                value = _finite(name, getattr(self, f.name))
+            else:
+                value = _positive(name, getattr(self, f.name))
+            object.__setattr__(self, f.name, value)
+
+    def crash_probability(self, switches: ModelSwitches) -> float:
+        """P_crash the objectives use (spec §1.7, S8).
+
+        With the slip, the decimal value is multiplied by ten (``3.42*10e-4`` for
+        ``3.42e-4``), on the decimal so that 3.42e-4 gives exactly the code's 0.00342.
+        """
+        if not switches.p_crash_slip:
+            return self.P_crash
+        return float(Decimal(repr(self.P_crash)) * 10)
+
+
+def _layer(name: str, value: np.ndarray) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ScenarioError(name, 'must be a numeric 2-D array') from None
+    if a.ndim != 2 or a.shape[0] < 2 or a.shape[1] < 2:
+        raise ScenarioError(name, f'must be a 2-D array of at least 2x2 cells, got shape {a.shape}')
+    if not np.all(np.isfinite(a)):
+        raise ScenarioError(name, f'contains {int(np.sum(~np.isfinite(a)))} NaN/inf values')
+    if np.any(a < 0):
+        raise ScenarioError(name, f'must be >= 0, minimum is {a.min()}')
+    a.setflags(write=False)
+    return a
+
+
+def _cell(name: str, value: tuple, shape: tuple) -> tuple:
+    try:
+        parts = [value[0], value[1]]
+        if len(value) != 2:
+            raise TypeError
+    except (TypeError, IndexError, KeyError):
+        raise ScenarioError(name, f'must be two integer cells (i, j), got {value!r}') from None
+    i, j = (_integer(name, p) for p in parts)
+    if not (0 <= i < shape[0] and 0 <= j < shape[1]):
+        raise ScenarioError(name, f'cell ({i}, {j}) is off the {shape[0]}x{shape[1]} map')
+    return (i, j)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One planning problem: city layers, start/goal, UHPs, limits, UAV, switches (spec §1.7).
+
+    Validated on construction (``ScenarioError`` names the field and reason);
+    ``replace(**changes)`` returns a validated copy. Defaults are test.m's
+    values except the layers, start, goal and UHPs, which must be given.
+    """
+
+    population: np.ndarray
+    traffic: np.ndarray
+    buildings: np.ndarray
+    start: tuple
+    goal: tuple
+    uhps: np.ndarray
+    cell_size: float = 100.0
+    min_altitude: float = 5.0
+    max_altitude: float = 141.0
+    alpha_max: float = math.pi / 3
+    beta_max: float = math.pi / 4
+    y_step: int = 3
+    y_lower: int = -1
+    uhp_radius: float = 500.0
+    height_mu: float = 3.0467
+    height_sigma: float = 0.76023
+    uav: UavParameters = field(default_factory=UavParameters)
+    switches: ModelSwitches = field(default_factory=ModelSwitches)
+    name: str = ''
+
+    def __post_init__(self) -> None:
+        """Validate every field (spec §1.7 ranges); layers become read-only float64 copies."""
+        put = functools.partial(object.__setattr__, self)    # the dataclass is frozen
+        for name in ('population', 'traffic', 'buildings'):
+            put(name, _layer(name, getattr(self, name)))
+        shape = self.population.shape
+        for name in ('traffic', 'buildings'):
+            if getattr(self, name).shape != shape:
+                raise ScenarioError(name, f'shape {getattr(self, name).shape} differs from population {shape}')
+        put('cell_size', _positive('cell_size', self.cell_size))
+        put('start', _cell('start', self.start, shape))
+        put('goal', _cell('goal', self.goal, shape))
+        if self.start == self.goal:
+            raise ScenarioError('goal', f'equals start {self.start}')
+        put('uhps', self._validated_uhps(shape))
+        put('min_altitude', _finite('min_altitude', self.min_altitude))
+        if self.min_altitude < 0:
+            raise ScenarioError('min_altitude', f'must be >= 0, got {self.min_altitude}')
+        put('max_altitude', _finite('max_altitude', self.max_altitude))
+        floor = max(self.min_altitude, float(self.buildings.max()))
+        if self.max_altitude <= self.min_altitude or self.max_altitude < floor:
+            raise ScenarioError('max_altitude', f'{self.max_altitude} is below the highest flight floor '
+                                f'max(min_altitude, tallest building) = {floor}')
+        put('alpha_max', _positive('alpha_max', self.alpha_max))
+        if self.alpha_max > math.pi:
+            raise ScenarioError('alpha_max', f'must be in (0, pi] rad, got {self.alpha_max}')
+        put('beta_max', _positive('beta_max', self.beta_max))
+        if self.beta_max >= math.pi / 2:
+            raise ScenarioError('beta_max', f'must be in (0, pi/2) rad, got {self.beta_max}')
+        put('y_step', _integer('y_step', self.y_step))
+        if self.y_step < 1:
+            raise ScenarioError('y_step', f'must be >= 1, got {self.y_step}')
+        put('y_lower', _integer('y_lower', self.y_lower))
+        if not -self.y_step <= self.y_lower < self.y_step:
+            raise ScenarioError('y_lower', f'must be in [-y_step, y_step) = [{-self.y_step}, {self.y_step}), '
+                                f'got {self.y_lower}')
+        put('uhp_radius', _finite('uhp_radius', self.uhp_radius))
+        if self.uhp_radius < 0:
+            raise ScenarioError('uhp_radius', f'must be >= 0, got {self.uhp_radius}')
+        put('height_mu', _finite('height_mu', self.height_mu))
+        put('height_sigma', _positive('height_sigma', self.height_sigma))
+        if not isinstance(self.uav, UavParameters):
+            raise ScenarioError('uav', f'must be UavParameters, got {type(self.uav).__name__}')
+        if not isinstance(self.switches, ModelSwitches):
+            raise ScenarioError('switches', f'must be ModelSwitches, got {type(self.switches).__name__}')
+        put('name', str(self.name))
+
+    def _validated_uhps(self, shape: tuple) -> np.ndarray:
+        try:
+            u = np.array(self.uhps, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ScenarioError('uhps', 'must be a numeric (U, 3) array of metres') from None
+        if u.ndim != 2 or u.shape[1] != 3 or u.shape[0] < 1:
+            raise ScenarioError('uhps', f'must have shape (U, 3) with U >= 1, got {u.shape}')
+        if not np.all(np.isfinite(u)):
+            raise ScenarioError('uhps', 'contains NaN/inf values')
+        extent = ((shape[0] - 1) * self.cell_size, (shape[1] - 1) * self.cell_size)
+        for k, (x, y, z) in enumerate(u):
+            if not (0 <= x <= extent[0] and 0 <= y <= extent[1]):
+                raise ScenarioError('uhps', f'UHP {k} at ({x}, {y}) m is off the map '
+                                    f'[0, {extent[0]}] x [0, {extent[1]}] m')
+            if z < 0:
+                raise ScenarioError('uhps', f'UHP {k} has negative altitude {z} m')
+        u.setflags(write=False)
+        return u
+
+    @property
+    def shape(self) -> tuple:
+        """(H, W) cells of the map."""
+        return self.population.shape
+
+    def replace(self, **changes) -> 'Scenario':
+        """A validated copy with ``changes`` applied (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    def __eq__(self, other: object) -> bool:
+        """Field-wise equality, arrays compared exactly."""
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray):
+                if a.shape != b.shape or not np.array_equal(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None
