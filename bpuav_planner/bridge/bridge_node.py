@@ -1,0 +1,267 @@
+"""``mavlink_bridge`` node: the planner's latched ``path`` -> mission file / vehicle (issue 5).
+
+Subscribes ``path`` (nav_msgs/Path) and ``uhps`` (geometry_msgs/PoseArray),
+both latched; offers std_srvs/Trigger ``export_mission`` and ``upload_mission``;
+publishes diagnostic_msgs/DiagnosticArray ``status`` (latched) after every
+event. ``auto_export``/``auto_upload`` do either on every new path (the upload
+in a worker thread, so the executor keeps spinning). Every parameter is
+validated in the on-set callback with the reason from the same checks the
+pure code uses.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+import sys
+import threading
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header
+from std_srvs.srv import Trigger
+
+from bpuav_planner.bridge.files import FILE_FORMATS, write_plan_file
+from bpuav_planner.bridge.geodesy import Origin
+from bpuav_planner.bridge.mission import MissionOptionError, MissionOptions, PathError, build_mission, validate_uhps
+from bpuav_planner.bridge.ros_path import path_to_array, pose_array_to_uhps
+from bpuav_planner.bridge.upload import UploadError, parse_connection, upload_mission
+
+LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+#: name -> (default, description). PX4 SITL's default home is the default origin.
+PARAMETERS = {
+    'connection': ('udpin:127.0.0.1:14550', 'MAVLink connection: udpin/udpout/tcp/tcpin:HOST:PORT, serial:DEV[:BAUD]'),
+    'target_system': (1, 'vehicle MAVLink system id (1..255)'),
+    'target_component': (1, 'vehicle MAVLink component id (1..255)'),
+    'timeout': (1.0, 'seconds to wait for each vehicle reply (0, 60]'),
+    'retries': (3, 'resends of a message that got no reply (0..10)'),
+    'verify': (False, 'download the mission after uploading and compare'),
+    'origin_lat': (47.397742, 'map origin latitude, WGS84 degrees'),
+    'origin_lon': (8.545594, 'map origin longitude, WGS84 degrees'),
+    'origin_alt': (488.0, 'map origin (home) altitude, metres AMSL'),
+    'autopilot': ('ardupilot', "seq 0 convention: 'ardupilot' (home at seq 0) or 'px4'"),
+    'hover_time': (10.0, 'NAV_LOITER_TIME seconds at each UHP hover point (0: none)'),
+    'finish': ('land', "'land' at the goal or 'rtl'"),
+    'simplify_tolerance': (0.0, 'metres; 0 keeps every path point'),
+    'max_turn_angle_deg': (60.0, 'turning limit kept by the simplification (0, 180]'),
+    'max_climb_angle_deg': (45.0, 'climb limit kept by the simplification (0, 90]'),
+    'frame_id': ('map', 'frame the path and UHPs must be in'),
+    'output_dir': ('missions', 'directory for exported mission files (created if missing)'),
+    'file_format': ('waypoints', "'waypoints' (QGC WPL 110) or 'plan' (QGroundControl JSON)"),
+    'auto_export': (False, 'export on every new path'),
+    'auto_upload': (False, 'upload on every new path'),
+}
+
+
+#: MissionOptions fields whose node parameter has another name (degrees instead of radians).
+_PARAMETER_OF = {'alpha_max': 'max_turn_angle_deg', 'beta_max': 'max_climb_angle_deg'}
+
+
+class MavlinkBridge(Node):
+    """Turns the latest planner path into a mission on request or automatically."""
+
+    def __init__(self, **kwargs):
+        super().__init__('mavlink_bridge', **kwargs)
+        for name, (default, text) in PARAMETERS.items():
+            self.declare_parameter(name, default, ParameterDescriptor(description=text))
+        self.declare_parameter('uhps', Parameter.Type.DOUBLE_ARRAY, ParameterDescriptor(
+            description='UHP positions x0,y0,z0,x1,... (map metres); unset: use the uhps topic'))
+        reason = self._check(self._values())
+        if reason:
+            self.destroy_node()
+            raise ValueError(f'invalid parameters: {reason}')
+        self.add_on_set_parameters_callback(self._on_set)
+        self._path = None
+        self._topic_uhps = None
+        self._state = {'path_points': '0', 'mission_items': '0', 'last_export': '', 'last_upload': '',
+                       'last_upload_ms': '', 'last_error': ''}
+        self._upload_lock = threading.Lock()
+        self._worker: threading.Thread | None = None
+        self._status_pub = self.create_publisher(DiagnosticArray, 'status', LATCHED)
+        self.create_subscription(Path, 'path', self._on_path, LATCHED)
+        self.create_subscription(PoseArray, 'uhps', self._on_uhps, LATCHED)
+        self.create_service(Trigger, 'export_mission', self._srv_export)
+        self.create_service(Trigger, 'upload_mission', self._srv_upload,
+                            callback_group=MutuallyExclusiveCallbackGroup())
+        self._publish_status(DiagnosticStatus.WARN, 'waiting for a path')
+
+    def _values(self, overrides: dict | None = None) -> dict:
+        values = {name: self.get_parameter(name).value for name in PARAMETERS}
+        try:
+            values['uhps'] = self.get_parameter('uhps').value
+        except ParameterUninitializedException:
+            values['uhps'] = None  # declared without a value: the uhps topic is used
+        values.update(overrides or {})
+        return values
+
+    @staticmethod
+    def _check(v: dict) -> str:
+        """'' when the parameter set is usable, else the reason (field named)."""
+        try:
+            parse_connection(v['connection'])
+            Origin(v['origin_lat'], v['origin_lon'], v['origin_alt'])
+        except ValueError as exc:
+            return str(exc).replace('origin.', 'origin_')
+        try:
+            MavlinkBridge._options(v)
+        except MissionOptionError as exc:
+            if exc.field in _PARAMETER_OF:
+                name = _PARAMETER_OF[exc.field]
+                return f'{name}: {exc.reason} (= {v[name]!r} degrees)'
+            return str(exc)
+        try:
+            if v['uhps'] is not None:
+                if len(v['uhps']) % 3:
+                    return f'uhps: needs x,y,z triples, got {len(v["uhps"])} numbers'
+                validate_uhps([list(v['uhps'][i:i + 3]) for i in range(0, len(v['uhps']), 3)])
+        except ValueError as exc:
+            return str(exc)
+        for name in ('target_system', 'target_component'):
+            if not 1 <= v[name] <= 255:
+                return f'{name}: must be in 1..255, got {v[name]}'
+        if not 0.0 < v['timeout'] <= 60.0:
+            return f'timeout: must be in (0, 60] s, got {v["timeout"]}'
+        if not 0 <= v['retries'] <= 10:
+            return f'retries: must be in 0..10, got {v["retries"]}'
+        if v['file_format'] not in FILE_FORMATS:
+            return f'file_format: must be one of {FILE_FORMATS}, got {v["file_format"]!r}'
+        for name in ('output_dir', 'frame_id'):
+            if not v[name].strip():
+                return f'{name}: must not be empty'
+        return ''
+
+    @staticmethod
+    def _options(v: dict) -> MissionOptions:
+        return MissionOptions(autopilot=v['autopilot'], hover_time=v['hover_time'], finish=v['finish'],
+                              simplify_tolerance=v['simplify_tolerance'],
+                              alpha_max=math.radians(v['max_turn_angle_deg']),
+                              beta_max=math.radians(v['max_climb_angle_deg']))
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        reason = self._check(self._values({p.name: p.value for p in params}))
+        return SetParametersResult(successful=not reason, reason=reason)
+
+    def _publish_status(self, level: int, message: str) -> None:
+        v = self._values()
+        status = DiagnosticStatus(level=level, name='mavlink_bridge: mission', message=message,
+                                  hardware_id=v['connection'],
+                                  values=[KeyValue(key=k, value=val) for k, val in self._state.items()])
+        self._status_pub.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()), status=[status]))
+
+    def _fail(self, what: str, exc: Exception) -> tuple[bool, str]:
+        self._state['last_error'] = f'{what}: {exc}'
+        self._publish_status(DiagnosticStatus.ERROR, self._state['last_error'])
+        self.get_logger().error(self._state['last_error'])
+        return False, self._state['last_error']
+
+    def _on_path(self, msg: Path) -> None:
+        try:
+            self._path = path_to_array(msg, self.get_parameter('frame_id').value)
+        except PathError as exc:
+            self._path = None
+            self._fail('path rejected', exc)
+            return
+        self._state['path_points'] = str(len(self._path))
+        self._publish_status(DiagnosticStatus.OK, f'path with {len(self._path)} points')
+        v = self._values()
+        if v['auto_export']:
+            self._export()
+        if v['auto_upload']:
+            self._worker = threading.Thread(target=self._upload, daemon=True, name='mission_upload')
+            self._worker.start()
+
+    def _on_uhps(self, msg: PoseArray) -> None:
+        try:
+            self._topic_uhps = pose_array_to_uhps(msg, self.get_parameter('frame_id').value)
+        except PathError as exc:
+            self._fail('uhps rejected', exc)
+
+    def _plan(self):
+        if self._path is None:
+            raise PathError('path', 'no valid path received yet')
+        v = self._values()
+        uhps = self._topic_uhps if v['uhps'] is None else [list(v['uhps'][i:i + 3])
+                                                             for i in range(0, len(v['uhps']), 3)]
+        plan = build_mission(self._path, (v['origin_lat'], v['origin_lon'], v['origin_alt']), uhps,
+                             self._options(v))
+        self._state['mission_items'] = str(len(plan.items))
+        return plan, v
+
+    def _export(self) -> tuple[bool, str]:
+        try:
+            plan, v = self._plan()
+            out_dir = pathlib.Path(v['output_dir'])
+            out_dir.mkdir(parents=True, exist_ok=True)
+            written = write_plan_file(plan, out_dir / f'mission.{v["file_format"]}', v['file_format'])
+        except (ValueError, OSError) as exc:
+            return self._fail('export failed', exc)
+        self._state['last_export'] = str(written)
+        message = f'exported {len(plan.items)} items to {written}'
+        self._publish_status(DiagnosticStatus.OK, message)
+        return True, message
+
+    def _upload(self) -> tuple[bool, str]:
+        if not self._upload_lock.acquire(blocking=False):
+            return False, 'an upload is already in progress'
+        try:
+            plan, v = self._plan()
+            t0 = time.monotonic()
+            report = upload_mission(plan, v['connection'], v['target_system'], v['target_component'],
+                                    v['timeout'], v['retries'], v['verify'])
+        except (ValueError, UploadError, OSError) as exc:
+            return self._fail('upload failed', exc)
+        finally:
+            self._upload_lock.release()
+        self._state['last_upload'] = f'{report.items} items to {v["connection"]}'
+        self._state['last_upload_ms'] = f'{(time.monotonic() - t0) * 1e3:.1f}'
+        message = (f'uploaded {report.items} items ({report.retransmissions} retransmissions'
+                   f'{", verified" if report.verified else ""})')
+        self._publish_status(DiagnosticStatus.OK, message)
+        return True, message
+
+    def destroy_node(self) -> None:
+        """Let a running automatic upload finish (it is bounded by timeout × retries) before going."""
+        worker = getattr(self, '_worker', None)
+        if worker is not None and worker is not threading.current_thread():
+            worker.join()
+        super().destroy_node()
+
+    def _srv_export(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success, response.message = self._export()
+        return response
+
+    def _srv_upload(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        response.success, response.message = self._upload()
+        return response
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``mavlink_bridge``: spin the node until Ctrl-C or shutdown; 2 on bad parameters."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = MavlinkBridge()
+        executor = MultiThreadedExecutor(num_threads=2)
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:   # a parameter rejected at start-up
+        print(f'mavlink_bridge: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,163 @@
+"""Mission files: QGC WPL 110 (.waypoints) and QGroundControl .plan JSON (issue 5, file formats).
+
+Both writers are atomic: the text goes to a temporary file in the target
+directory, is flushed and fsync'ed, then ``os.replace``d over the target, so a
+reader never sees a half-written mission.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+from bpuav_planner.bridge.geodesy import Origin
+from bpuav_planner.bridge.mission import (FILE_FRAME, MissionItem, MissionOptions, MissionPlan, build_mission,
+                                          with_home_row)
+
+FILE_FORMATS = ('waypoints', 'plan')
+#: QGC firmwareType (MAV_AUTOPILOT) per autopilot convention.
+QGC_FIRMWARE = {'ardupilot': 3, 'px4': 12}
+QGC_VEHICLE_QUAD = 2
+_ALTITUDE_MODE_RELATIVE = 1
+
+
+class MissionFileError(ValueError):
+    """A mission file cannot be written as asked; the message names the field and the reason."""
+
+    def __init__(self, field: str, reason: str):
+        super().__init__(f'{field}: {reason}')
+        self.field = field
+        self.reason = reason
+
+
+def write_atomic(path: 'str | os.PathLike', text: str) -> pathlib.Path:
+    """Write ``text`` to ``path`` through a temporary sibling file and ``os.replace``."""
+    path = pathlib.Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f'.{path.name}.', suffix='.tmp', dir=path.parent)
+    try:
+        with os.fdopen(fd, 'w', encoding='utf-8', newline='\n') as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return path
+
+
+def waypoints_text(plan: MissionPlan) -> str:
+    """QGC WPL 110 text: one tab-separated row per item, float frames, 8-10 decimals.
+
+    Row 0 is always home (absolute altitude): readers take it as the planned
+    home, for PX4 too, so a PX4 plan's items follow from row 1 (QGC drops row 0
+    when uploading to PX4). Columns: seq, current, frame, command, param1..4,
+    lat, lon, alt, autocontinue.
+    Coordinates get 10 decimals (1e-10 deg, about 0.01 mm), parameters and
+    altitudes 8; pymavlink's own writer uses 6 (up to 5 cm of error).
+    """
+    rows = ['QGC WPL 110']
+    for it in with_home_row(plan):
+        rows.append('\t'.join([str(it.seq), str(it.current), str(int(FILE_FRAME[it.frame])), str(it.command),
+                               *('%.8f' % p for p in (it.param1, it.param2, it.param3, it.param4)),
+                               '%.10f' % it.lat, '%.10f' % it.lon, '%.8f' % it.alt, str(it.autocontinue)]))
+    return '\n'.join(rows) + '\n'
+
+
+def _json_number(value: float):
+    """QGC writes NaN parameters (e.g. 'keep yaw') as JSON null."""
+    return None if math.isnan(value) else value
+
+
+def _qgc_item(item: MissionItem, jump_id: int) -> dict:
+    return {
+        'AMSLAltAboveTerrain': None,
+        'Altitude': item.alt,
+        'AltitudeMode': _ALTITUDE_MODE_RELATIVE,
+        'autoContinue': bool(item.autocontinue),
+        'command': item.command,
+        'doJumpId': jump_id,
+        'frame': int(FILE_FRAME[item.frame]),
+        'params': [_json_number(p) for p in (item.param1, item.param2, item.param3, item.param4,
+                                              item.lat, item.lon, item.alt)],
+        'type': 'SimpleItem',
+    }
+
+
+def qgc_plan(plan: MissionPlan, cruise_speed: float = 15.0, hover_speed: float = 5.0) -> dict:
+    """The QGroundControl .plan document (fileType Plan, version 1, mission version 2).
+
+    QGC keeps home out of the item list (``plannedHomePosition``, AMSL), so the
+    ArduPilot home placeholder is not written as an item; ``doJumpId`` numbers
+    the items from 1; ``firmwareType`` is 3 (ArduPilot) or 12 (PX4).
+    """
+    items = plan.items[1:] if plan.home_at_seq0 else plan.items
+    return {
+        'fileType': 'Plan',
+        'version': 1,
+        'groundStation': 'QGroundControl',
+        'mission': {
+            'version': 2,
+            'firmwareType': QGC_FIRMWARE[plan.options.autopilot],
+            'vehicleType': QGC_VEHICLE_QUAD,
+            'cruiseSpeed': cruise_speed,
+            'hoverSpeed': hover_speed,
+            'globalPlanAltitudeMode': _ALTITUDE_MODE_RELATIVE,
+            'plannedHomePosition': [plan.origin.lat, plan.origin.lon, plan.origin.alt],
+            'items': [_qgc_item(it, k + 1) for k, it in enumerate(items)],
+        },
+        'geoFence': {'version': 2, 'circles': [], 'polygons': []},
+        'rallyPoints': {'version': 2, 'points': []},
+    }
+
+
+def write_waypoints(plan: MissionPlan, out_path: 'str | os.PathLike') -> pathlib.Path:
+    """Write ``plan`` as a QGC WPL 110 file (Mission Planner "Load WP File", QGC Plan → Open)."""
+    return write_atomic(out_path, waypoints_text(plan))
+
+
+def write_qgc_plan(plan: MissionPlan, out_path: 'str | os.PathLike', cruise_speed: float = 15.0,
+                   hover_speed: float = 5.0) -> pathlib.Path:
+    """Write ``plan`` as a QGroundControl .plan JSON file."""
+    return write_atomic(out_path, json.dumps(qgc_plan(plan, cruise_speed, hover_speed), indent=4,
+                                             allow_nan=False) + '\n')
+
+
+def file_format_of(out_path: 'str | os.PathLike', file_format: str | None = None) -> str:
+    """'waypoints' or 'plan': the explicit ``file_format``, else from the suffix (.waypoints/.txt, .plan)."""
+    if file_format is None:
+        suffix = pathlib.Path(out_path).suffix.lower()
+        file_format = {'.waypoints': 'waypoints', '.txt': 'waypoints', '.plan': 'plan'}.get(suffix)
+        if file_format is None:
+            raise MissionFileError('out_path', f'cannot tell the format from suffix {suffix!r}; use .waypoints '
+                                               'or .plan, or pass file_format')
+    if file_format not in FILE_FORMATS:
+        raise MissionFileError('file_format', f'must be one of {FILE_FORMATS}, got {file_format!r}')
+    return file_format
+
+
+def write_plan_file(plan: MissionPlan, out_path: 'str | os.PathLike',
+                    file_format: str | None = None) -> pathlib.Path:
+    """Write ``plan`` in ``file_format`` (default: from the suffix of ``out_path``)."""
+    if file_format_of(out_path, file_format) == 'plan':
+        return write_qgc_plan(plan, out_path)
+    return write_waypoints(plan, out_path)
+
+
+def write_mission_file(path_xyz: np.ndarray, out_path: 'str | os.PathLike', origin: 'Origin | tuple',
+                       uhps: np.ndarray | None = None, options: MissionOptions | None = None,
+                       file_format: str | None = None) -> pathlib.Path:
+    """Convert a map-frame path (N, 3) and write it as a mission file in one call (used by bpuav-demo).
+
+    ``origin``: :class:`Origin` or (lat, lon[, alt AMSL]); ``uhps``: (U, 3) map
+    metres or None; ``options``: :class:`MissionOptions` (default ArduPilot,
+    10 s hover, land at the goal); ``file_format``: 'waypoints' or 'plan', by
+    default from the suffix. Returns the written path. Raises PathError,
+    OriginError, MissionOptionError or MissionFileError (all ValueError).
+    """
+    file_format = file_format_of(out_path, file_format)
+    return write_plan_file(build_mission(path_xyz, origin, uhps, options), out_path, file_format)

@@ -1,0 +1,88 @@
+"""Map frame (metres) <-> WGS84, exactly, with pymap3d (issue 5, bridge geodesy).
+
+The planner's map frame is a local East-North-Up frame whose origin is the map
+origin: x east, y north, z altitude above home (spec §2.4, model frame). The
+horizontal position of a path point is the geodetic latitude/longitude of the
+point (x, y, 0) of the ENU tangent plane at the origin (``pymap3d.enu2geodetic``
+on the WGS84 ellipsoid, no flat-earth approximation). The altitude is *not*
+taken from the ellipsoidal height of (x, y, z): the tangent plane rises above the
+ellipsoid by d²/2R (0.7 m at 3 km), while the planner's z is a height above the
+ground under the vehicle, which is exactly what MAVLink's relative-altitude
+frames mean. So ``alt_relative = z`` and the horizontal position does not depend
+on the altitude (a vertical climb stays vertical).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymap3d
+
+
+class OriginError(ValueError):
+    """A map origin field is out of range; the message names the field."""
+
+    def __init__(self, field: str, reason: str):
+        super().__init__(f'origin.{field}: {reason}')
+        self.field = field
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Geodetic position of the map origin (0, 0, 0): WGS84 degrees and metres AMSL.
+
+    ``alt`` is the altitude of home above mean sea level; it is only used for the
+    home item of the ArduPilot layout and the .plan ``plannedHomePosition``
+    (mission items use altitudes relative to home).
+    """
+
+    lat: float
+    lon: float
+    alt: float = 0.0
+
+    def __post_init__(self):
+        for name, lo, hi in (('lat', -90.0, 90.0), ('lon', -180.0, 180.0), ('alt', -1000.0, 10000.0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise OriginError(name, f'must be a number, got {type(value).__name__}')
+            if not math.isfinite(float(value)) or not lo <= float(value) <= hi:
+                raise OriginError(name, f'must be finite and in [{lo:g}, {hi:g}], got {value!r}')
+            object.__setattr__(self, name, float(value))
+
+    @classmethod
+    def of(cls, origin: 'Origin | tuple | list') -> 'Origin':
+        """Accept an :class:`Origin` or a ``(lat, lon[, alt])`` sequence."""
+        if isinstance(origin, Origin):
+            return origin
+        try:
+            return cls(*origin)
+        except TypeError as exc:
+            raise OriginError('value', f'expected (lat, lon[, alt]), got {origin!r}') from exc
+
+
+def enu_to_geodetic(xyz: np.ndarray, origin: Origin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Map-frame points (N, 3) -> (lat deg, lon deg, altitude above home m), see the module docstring."""
+    xyz = np.asarray(xyz, dtype=np.float64).reshape(-1, 3)
+    lat, lon, _ = pymap3d.enu2geodetic(xyz[:, 0], xyz[:, 1], np.zeros(len(xyz)),
+                                       origin.lat, origin.lon, origin.alt)
+    return np.atleast_1d(lat), np.atleast_1d(lon), xyz[:, 2].copy()
+
+
+def geodetic_to_enu(lat: np.ndarray, lon: np.ndarray, alt_relative: np.ndarray,
+                    origin: Origin) -> np.ndarray:
+    """Inverse of :func:`enu_to_geodetic`: (lat, lon, altitude above home) -> map-frame (N, 3).
+
+    The tangent-plane point (x, y, 0) lies d²/2R above the ellipsoid at that
+    latitude/longitude; its ellipsoidal height is found by Newton steps on the
+    ENU up coordinate (du/dh = cos of the angle between the two normals, about
+    1 - 1e-7 at 3 km, so two steps reach well below a micrometre).
+    """
+    lat = np.atleast_1d(np.asarray(lat, dtype=np.float64))
+    lon = np.atleast_1d(np.asarray(lon, dtype=np.float64))
+    h = np.full(lat.shape, origin.alt)
+    for _ in range(3):
+        e, n, u = pymap3d.geodetic2enu(lat, lon, h, origin.lat, origin.lon, origin.alt)
+        h = h - u
+    return np.column_stack([e, n, np.atleast_1d(np.asarray(alt_relative, dtype=np.float64))])

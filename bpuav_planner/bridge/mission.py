@@ -1,0 +1,269 @@
+"""Planner path (map frame) -> MAVLink mission items (issue 5, conversion rules).
+
+Item order (``seq`` numbering depends on the autopilot convention):
+
+1. ArduPilot only: the home placeholder at seq 0 (NAV_WAYPOINT at the origin,
+   absolute altitude); ArduPilot overwrites it with its own home. PX4 missions
+   start with the first real item at seq 0.
+2. NAV_TAKEOFF above the first path point to that point's altitude.
+3. One NAV_WAYPOINT per kept path point, the first one included; at the hover
+   point of each UHP (the airborne path point closest in 3-D to the UHP, as in
+   the UHP-distance objective, spec §3.1) a NAV_LOITER_TIME of ``hover_time``
+   seconds replaces the waypoint (one per UHP).
+4. ``finish='land'``: NAV_LAND at the last path point (the goal E, which the
+   model grounds at z = 0, spec §2.3); ``finish='rtl'``: RETURN_TO_LAUNCH. A
+   grounded goal is never a NAV_WAYPOINT (that would be a ground contact at
+   cruise speed): with 'land' the landing goes there, with 'rtl' the vehicle
+   returns from the last airborne point.
+
+Positional items use MAV_FRAME_GLOBAL_RELATIVE_ALT_INT (altitude above home,
+lat/lon sent as 1e-7 degree integers); the home placeholder uses
+MAV_FRAME_GLOBAL_INT (AMSL), RTL uses MAV_FRAME_MISSION (no position).
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from bpuav_planner.bridge.geodesy import Origin, enu_to_geodetic
+from bpuav_planner.bridge.simplify import simplify_path
+
+AUTOPILOTS = ('ardupilot', 'px4')
+FINISHES = ('land', 'rtl')
+
+
+class MavCmd(enum.IntEnum):
+    """The MAV_CMD values the bridge emits (checked against pymavlink in the tests)."""
+
+    NAV_WAYPOINT = 16
+    NAV_LOITER_TIME = 19
+    NAV_RETURN_TO_LAUNCH = 20
+    NAV_LAND = 21
+    NAV_TAKEOFF = 22
+
+
+class MavFrame(enum.IntEnum):
+    """The MAV_FRAME values used for uploads (INT) and their float twins in WPL/.plan files."""
+
+    GLOBAL = 0
+    MISSION = 2
+    GLOBAL_RELATIVE_ALT = 3
+    GLOBAL_INT = 5
+    GLOBAL_RELATIVE_ALT_INT = 6
+
+
+#: INT frame of an uploaded item -> frame written to WPL and .plan files.
+FILE_FRAME = {MavFrame.GLOBAL_INT: MavFrame.GLOBAL, MavFrame.GLOBAL_RELATIVE_ALT_INT: MavFrame.GLOBAL_RELATIVE_ALT,
+              MavFrame.MISSION: MavFrame.MISSION}
+
+
+class PathError(ValueError):
+    """The path handed to the bridge is unusable; the message names the field and the reason."""
+
+    def __init__(self, field_name: str, reason: str):
+        super().__init__(f'{field_name}: {reason}')
+        self.field = field_name
+        self.reason = reason
+
+
+class MissionOptionError(ValueError):
+    """A mission option is out of range; the message names the option and the reason."""
+
+    def __init__(self, field_name: str, reason: str):
+        super().__init__(f'{field_name}: {reason}')
+        self.field = field_name
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class MissionItem:
+    """One MAVLink mission item as uploaded (MISSION_ITEM_INT fields; lat/lon kept as float degrees)."""
+
+    seq: int
+    frame: int
+    command: int
+    current: int
+    autocontinue: int
+    param1: float
+    param2: float
+    param3: float
+    param4: float
+    lat: float
+    lon: float
+    alt: float
+
+    @property
+    def lat_e7(self) -> int:
+        """Latitude as sent in MISSION_ITEM_INT.x (1e-7 degree integer)."""
+        return int(round(self.lat * 1e7))
+
+    @property
+    def lon_e7(self) -> int:
+        """Longitude as sent in MISSION_ITEM_INT.y (1e-7 degree integer)."""
+        return int(round(self.lon * 1e7))
+
+
+@dataclass(frozen=True)
+class MissionOptions:
+    """Conversion switches; angles in radians like the model's α_max/β_max (spec §1.7).
+
+    ``autopilot``: 'ardupilot' (home placeholder at seq 0) or 'px4' (seq 0 is the
+    takeoff). ``hover_time``: seconds of NAV_LOITER_TIME per UHP (0: no loiter
+    items). ``finish``: 'land' or 'rtl'. ``simplify_tolerance``: metres, 0 keeps
+    every point. ``alpha_max``/``beta_max``: turning/climbing limits the
+    simplification must respect. ``acceptance_radius``: NAV_WAYPOINT param2 (m,
+    0 = autopilot default). ``loiter_radius``: NAV_LOITER_TIME param3 (m).
+    """
+
+    autopilot: str = 'ardupilot'
+    hover_time: float = 10.0
+    finish: str = 'land'
+    simplify_tolerance: float = 0.0
+    alpha_max: float = math.pi / 3
+    beta_max: float = math.pi / 4
+    acceptance_radius: float = 0.0
+    loiter_radius: float = 0.0
+
+    def __post_init__(self):
+        if self.autopilot not in AUTOPILOTS:
+            raise MissionOptionError('autopilot', f'must be one of {AUTOPILOTS}, got {self.autopilot!r}')
+        if self.finish not in FINISHES:
+            raise MissionOptionError('finish', f'must be one of {FINISHES}, got {self.finish!r}')
+        for name, hi in (('hover_time', 3600.0), ('simplify_tolerance', 1000.0),
+                         ('acceptance_radius', 1000.0), ('loiter_radius', 1000.0)):
+            value = float(getattr(self, name))
+            if not math.isfinite(value) or not 0.0 <= value <= hi:
+                raise MissionOptionError(name, f'must be in [0, {hi:g}], got {getattr(self, name)!r}')
+            object.__setattr__(self, name, value)
+        for name in ('alpha_max', 'beta_max'):
+            value = float(getattr(self, name))
+            if not 0.0 < value <= math.pi / (1 if name == 'alpha_max' else 2):
+                raise MissionOptionError(name, f'must be in (0, {"pi" if name == "alpha_max" else "pi/2"}] rad, '
+                                               f'got {getattr(self, name)!r}')
+            object.__setattr__(self, name, value)
+
+
+@dataclass(frozen=True)
+class MissionPlan:
+    """The mission items (seq 0..n-1) plus where they came from.
+
+    ``path_indices``: the path points flown (after simplification and the
+    finish rule); ``hover_indices``: the hover point of each UHP, in UHP order.
+    """
+
+    items: tuple[MissionItem, ...]
+    origin: Origin
+    options: MissionOptions
+    path_indices: tuple[int, ...] = field(default=())
+    hover_indices: tuple[int, ...] = field(default=())
+
+    @property
+    def home_at_seq0(self) -> bool:
+        """True for the ArduPilot layout, whose seq 0 is the home placeholder."""
+        return self.options.autopilot == 'ardupilot'
+
+
+def validate_path(path_xyz: 'np.ndarray | list', name: str = 'path') -> np.ndarray:
+    """Check a map-frame path (N, 3): finite, N ≥ 2, z ≥ 0, z > 0 except at the last point (spec §2.3)."""
+    try:
+        path = np.array(path_xyz, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise PathError(name, f'not a numeric array ({exc})') from exc
+    if path.ndim != 2 or path.shape[1] != 3:
+        raise PathError(name, f'must have shape (N, 3), got {path.shape}')
+    if len(path) < 2:
+        raise PathError(name, f'needs at least 2 points, got {len(path)}')
+    bad = np.flatnonzero(~np.isfinite(path).all(axis=1))
+    if bad.size:
+        raise PathError(name, f'point {int(bad[0])} is not finite: {path[bad[0]].tolist()}')
+    low = np.flatnonzero(path[:, 2] < 0.0)
+    if low.size:
+        raise PathError(name, f'point {int(low[0])} has negative altitude z = {path[low[0], 2]:g} m')
+    grounded = np.flatnonzero(path[:-1, 2] <= 0.0)
+    if grounded.size:
+        raise PathError(name, f'point {int(grounded[0])} is on the ground (z = 0); only the last point '
+                              '(the goal) may be')
+    return path
+
+
+def validate_uhps(uhps: 'np.ndarray | list | None', name: str = 'uhps') -> np.ndarray:
+    """Check UHP positions (U, 3) in the map frame; None or empty gives (0, 3)."""
+    if uhps is None:
+        return np.zeros((0, 3))
+    try:
+        arr = np.array(uhps, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise PathError(name, f'not a numeric array ({exc})') from exc
+    if arr.size == 0:
+        return np.zeros((0, 3))
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise PathError(name, f'must have shape (U, 3), got {arr.shape}')
+    if not np.isfinite(arr).all():
+        raise PathError(name, 'contains NaN or infinite coordinates')
+    return arr
+
+
+def hover_points(path: np.ndarray, uhps: np.ndarray) -> np.ndarray:
+    """Index of the airborne path point closest (3-D) to each UHP (spec §3.1 UHP distance)."""
+    if len(uhps) == 0:
+        return np.zeros(0, dtype=np.int64)
+    dist = np.linalg.norm(path[None, :, :] - uhps[:, None, :], axis=2)
+    dist[:, path[:, 2] <= 0.0] = np.inf
+    return np.argmin(dist, axis=1).astype(np.int64)
+
+
+def build_mission(path_xyz: 'np.ndarray | list', origin: 'Origin | tuple', uhps: 'np.ndarray | list | None' = None,
+                  options: MissionOptions | None = None) -> MissionPlan:
+    """Convert a map-frame path (N, 3) into a :class:`MissionPlan` (rules in the module docstring)."""
+    options = options or MissionOptions()
+    origin = Origin.of(origin)
+    path = validate_path(path_xyz)
+    uhps = validate_uhps(uhps)
+    hover = hover_points(path, uhps) if options.hover_time > 0.0 else np.zeros(0, dtype=np.int64)
+    kept = simplify_path(path, options.simplify_tolerance, options.alpha_max, options.beta_max, keep=hover)
+    if path[-1, 2] <= 0.0:
+        kept = kept[:-1]
+    lat, lon, alt = enu_to_geodetic(path, origin)
+    rel = MavFrame.GLOBAL_RELATIVE_ALT_INT
+    nan = math.nan
+    rows = [_home_row(origin)] if options.autopilot == 'ardupilot' else []
+    rows.append((rel, MavCmd.NAV_TAKEOFF, 0.0, 0.0, 0.0, nan, lat[0], lon[0], alt[0]))
+    for k in kept:
+        loiters = int(np.count_nonzero(hover == k))
+        if loiters:
+            rows += [(rel, MavCmd.NAV_LOITER_TIME, options.hover_time, 0.0, options.loiter_radius, 0.0,
+                      lat[k], lon[k], alt[k])] * loiters
+        else:
+            rows.append((rel, MavCmd.NAV_WAYPOINT, 0.0, options.acceptance_radius, 0.0, nan,
+                         lat[k], lon[k], alt[k]))
+    if options.finish == 'land':
+        rows.append((rel, MavCmd.NAV_LAND, 0.0, 0.0, 0.0, nan, lat[-1], lon[-1], 0.0))
+    else:
+        rows.append((MavFrame.MISSION, MavCmd.NAV_RETURN_TO_LAUNCH, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    items = tuple(_item(seq, row) for seq, row in enumerate(rows))
+    return MissionPlan(items, origin, options, tuple(int(k) for k in kept), tuple(int(k) for k in hover))
+
+
+def _home_row(origin: Origin) -> tuple:
+    return (MavFrame.GLOBAL_INT, MavCmd.NAV_WAYPOINT, 0.0, 0.0, 0.0, 0.0, origin.lat, origin.lon, origin.alt)
+
+
+def _item(seq: int, row: tuple) -> MissionItem:
+    frame, cmd, p1, p2, p3, p4, lat, lon, alt = row
+    return MissionItem(seq, int(frame), int(cmd), int(seq == 0), 1, float(p1), float(p2), float(p3), float(p4),
+                       float(lat), float(lon), float(alt))
+
+
+def with_home_row(plan: MissionPlan) -> tuple[MissionItem, ...]:
+    """The items with the home placeholder at seq 0: as they are for ArduPilot, prepended for PX4.
+
+    QGC WPL 110 readers (Mission Planner, QGroundControl) take row 0 as the
+    planned home whatever the autopilot, so WPL files always carry it.
+    """
+    if plan.home_at_seq0:
+        return plan.items
+    return (_item(0, _home_row(plan.origin)),) + tuple(
+        replace(it, seq=it.seq + 1, current=0) for it in plan.items)

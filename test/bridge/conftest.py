@@ -1,0 +1,204 @@
+"""MAVLink peers for the bridge tests: MAVSDK's MissionRawServer (a real vehicle-side
+implementation), a small pymavlink fake vehicle for faults MAVSDK cannot produce
+(error ACKs, out-of-range requests), and a lossy UDP relay. Loopback only."""
+import os
+import select
+import socket
+import threading
+
+os.environ.setdefault('MAVLINK20', '1')
+
+import pytest  # noqa: E402
+from mavsdk import ComponentType, Configuration, Mavsdk, log_subscribe  # noqa: E402
+from mavsdk.plugins.mission_raw_server import MissionRawServer  # noqa: E402
+from pymavlink import mavutil  # noqa: E402
+
+log_subscribe(lambda level, msg, f, line: True)  # keep MAVSDK's coloured log off the test output
+M = mavutil.mavlink
+#: MAVLink message ids of the mission protocol (COUNT, REQUEST_INT, ITEM_INT, ACK, ...).
+MISSION_IDS = {39, 40, 43, 44, 47, 51, 73}
+
+
+def free_udp_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(('127.0.0.1', 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.fixture
+def udp_port():
+    """A loopback UDP port nobody listens on (yet)."""
+    return free_udp_port()
+
+
+class MavsdkVehicle:
+    """MAVSDK autopilot (sysid 1, compid 1) listening on udpin; records each incoming mission."""
+
+    def __init__(self):
+        self.port = free_udp_port()
+        self.mavsdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
+        assert int(self.mavsdk.add_any_connection(f'udpin://127.0.0.1:{self.port}')) == 0
+        self.server = MissionRawServer(self.mavsdk.server_component())
+        self.received = threading.Event()
+        self.items = None
+        self._handle = self.server.subscribe_incoming_mission(self._on_mission)
+
+    def _on_mission(self, result, plan, _user_data):
+        self.items = list(plan.mission_items)
+        self.received.set()
+
+    def close(self):
+        self.server.unsubscribe_incoming_mission(self._handle)
+        self.mavsdk.destroy()
+
+
+@pytest.fixture
+def mavsdk_vehicle():
+    vehicle = MavsdkVehicle()
+    yield vehicle
+    vehicle.close()
+
+
+class FakeVehicle(threading.Thread):
+    """A pymavlink vehicle (udpin) that misbehaves on purpose.
+
+    ``mode``: 'reject' (MISSION_ACK ``code`` after ``reject_after`` items),
+    'out_of_range' (requests seq count+5), 'early_accept' (ACK 0 after item 0),
+    'legacy' (float MISSION_REQUEST, then ACK 0), 'silent' (never answers),
+    'foreign' (answers from system 2, which the GCS must ignore), 'no_ack'
+    (requests every item but never sends the final ACK), 'repeat' (asks for
+    item 0 over and over).
+    """
+
+    def __init__(self, mode, code=0, reject_after=0):
+        super().__init__(daemon=True)
+        self.mode, self.code, self.reject_after = mode, code, reject_after
+        self.port = free_udp_port()
+        sysid = 2 if mode == 'foreign' else 1
+        self.conn = mavutil.mavlink_connection(f'udpin:127.0.0.1:{self.port}', source_system=sysid,
+                                               source_component=1)
+        self.stop = threading.Event()
+        self.seen = []
+        self.start()
+
+    def _request(self, seq):
+        if self.mode == 'legacy':
+            self.conn.mav.mission_request_send(255, 190, seq, 0)
+        else:
+            self.conn.mav.mission_request_int_send(255, 190, seq, 0)
+
+    def run(self):
+        count = None
+        while not self.stop.is_set():
+            msg = self.conn.recv_match(blocking=True, timeout=0.02)
+            if msg is None or msg.get_type() == 'BAD_DATA':
+                continue
+            self.seen.append(msg)
+            kind = msg.get_type()
+            if self.mode == 'silent' or kind == 'HEARTBEAT':
+                continue
+            if kind == 'MISSION_COUNT':
+                count = msg.count
+                if self.mode == 'reject' and self.reject_after == 0:
+                    self.conn.mav.mission_ack_send(255, 190, self.code, 0)
+                else:
+                    self._request(count + 5 if self.mode == 'out_of_range' else 0)
+            elif kind in ('MISSION_ITEM_INT', 'MISSION_ITEM'):
+                done = msg.seq + 1
+                if self.mode == 'repeat':
+                    self._request(0)
+                elif self.mode == 'reject' and done >= self.reject_after:
+                    self.conn.mav.mission_ack_send(255, 190, self.code, 0)
+                elif done == count and self.mode == 'no_ack':
+                    continue
+                elif self.mode == 'early_accept' or done == count:
+                    self.conn.mav.mission_ack_send(255, 190, M.MAV_MISSION_ACCEPTED, 0)
+                else:
+                    self._request(done)
+
+    def close(self):
+        self.stop.set()
+        self.join(2.0)
+        self.conn.close()
+
+
+@pytest.fixture
+def fake_vehicle():
+    made = []
+
+    def make(mode, code=0, reject_after=0):
+        made.append(FakeVehicle(mode, code, reject_after))
+        return made[-1]
+    yield make
+    for vehicle in made:
+        vehicle.close()
+
+
+def _mavlink2_msgid(packet: bytes) -> int:
+    return packet[7] | packet[8] << 8 | packet[9] << 16 if len(packet) > 10 and packet[0] == 0xFD else -1
+
+
+class LossyRelay(threading.Thread):
+    """UDP relay GCS <-> vehicle on 127.0.0.1 that drops mission packets by a fixed rule.
+
+    Packet k (1-based, counted per direction over mission-protocol packets
+    only, so heartbeat timing does not shift the count) is dropped when
+    ``k % period == phase``: a deterministic fraction 1/period. The thread
+    stops when closed and every wait is bounded by a 20 ms select.
+    """
+
+    def __init__(self, vehicle_port, period=4, phase=2):
+        super().__init__(daemon=True)
+        self.vehicle = ('127.0.0.1', vehicle_port)
+        self.period, self.phase = period, phase
+        self.front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.front.bind(('127.0.0.1', 0))
+        self.port = self.front.getsockname()[1]
+        self.back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.back.bind(('127.0.0.1', 0))
+        self.gcs = None
+        self.counts = {'up': 0, 'down': 0}
+        self.dropped = {'up': 0, 'down': 0}
+        self.stop = threading.Event()
+        self.start()
+
+    def _drop(self, direction, packet):
+        if _mavlink2_msgid(packet) not in MISSION_IDS:
+            return False
+        self.counts[direction] += 1
+        if self.counts[direction] % self.period == self.phase:
+            self.dropped[direction] += 1
+            return True
+        return False
+
+    def run(self):
+        while not self.stop.is_set():
+            ready, _, _ = select.select([self.front, self.back], [], [], 0.02)
+            for sock in ready:
+                packet, addr = sock.recvfrom(65536)
+                if sock is self.front:
+                    self.gcs = addr
+                    if not self._drop('up', packet):
+                        self.back.sendto(packet, self.vehicle)
+                elif self.gcs is not None and not self._drop('down', packet):
+                    self.front.sendto(packet, self.gcs)
+
+    def close(self):
+        self.stop.set()
+        self.join(2.0)
+        self.front.close()
+        self.back.close()
+
+
+@pytest.fixture
+def lossy_relay():
+    made = []
+
+    def make(vehicle_port, period=4, phase=2):
+        made.append(LossyRelay(vehicle_port, period, phase))
+        return made[-1]
+    yield make
+    for relay in made:
+        relay.close()

@@ -1,0 +1,211 @@
+"""The mavlink_bridge node in-process: latched path in, Trigger services, parameters, status."""
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped
+from nav_msgs.msg import Path
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_srvs.srv import Trigger
+
+from bpuav_planner.bridge.bridge_node import LATCHED, MavlinkBridge, main
+from bpuav_planner.bridge.mission import MissionOptions, build_mission
+
+PATH = np.array([[0, 0, 45.8], [100, 100, 45.8], [200, 200, 60.0], [300, 200, 30.0], [400, 300, 0.0]])
+UHPS = np.array([[200.0, 210.0, 0.0]])
+
+
+@pytest.fixture
+def ros_ctx():
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ['ROS_DOMAIN_ID']))
+    yield ctx
+    ctx.try_shutdown()
+
+
+@pytest.fixture
+def executor(ros_ctx):
+    ex = SingleThreadedExecutor(context=ros_ctx)
+    yield ex
+    for node in list(ex.get_nodes()):
+        ex.remove_node(node)
+        node.destroy_node()
+    ex.shutdown(timeout_sec=1.0)
+
+
+def spin_until(ex, pred, timeout=5.0):
+    t0 = time.monotonic()
+    while not pred():
+        if time.monotonic() - t0 > timeout:
+            return False
+        ex.spin_once(timeout_sec=0.02)
+    return True
+
+
+def path_msg(points, frame='map'):
+    msg = Path()
+    msg.header.frame_id = frame
+    for x, y, z in points:
+        ps = PoseStamped()
+        ps.header.frame_id = frame
+        ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = float(x), float(y), float(z)
+        msg.poses.append(ps)
+    return msg
+
+
+def uhps_msg(points, frame='map'):
+    msg = PoseArray()
+    msg.header.frame_id = frame
+    for x, y, z in points:
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = float(x), float(y), float(z)
+        msg.poses.append(pose)
+    return msg
+
+
+class Harness:
+    """A planner stand-in (latched path/uhps publishers), a status listener and service clients."""
+
+    def __init__(self, ctx, ex, **params):
+        self.ex = ex
+        self.node = Node('tester', context=ctx)
+        self.path_pub = self.node.create_publisher(Path, 'path', LATCHED)
+        self.uhps_pub = self.node.create_publisher(PoseArray, 'uhps', LATCHED)
+        self.status = []
+        self.node.create_subscription(DiagnosticArray, 'status', self.status.append, 10)
+        self.clients = {name: self.node.create_client(Trigger, name) for name in ('export_mission',
+                                                                                  'upload_mission')}
+        overrides = [Parameter(k, Parameter.Type.DOUBLE_ARRAY, v) if k == 'uhps' else Parameter(k, value=v)
+                     for k, v in params.items()]
+        self.bridge = MavlinkBridge(context=ctx, parameter_overrides=overrides)
+        ex.add_node(self.node)
+        ex.add_node(self.bridge)
+
+    def publish(self, points, uhps=None, frame='map'):
+        if uhps is not None:
+            self.uhps_pub.publish(uhps_msg(uhps))
+        self.path_pub.publish(path_msg(points, frame))
+
+    def call(self, name):
+        client = self.clients[name]
+        assert client.wait_for_service(timeout_sec=5.0)
+        future = client.call_async(Trigger.Request())
+        assert spin_until(self.ex, future.done, 10.0)
+        return future.result()
+
+    def last_status(self):
+        return self.status[-1].status[0] if self.status else None
+
+
+def test_export_service_writes_the_plan_of_the_latched_path(ros_ctx, executor, tmp_path):
+    h = Harness(ros_ctx, executor, output_dir=str(tmp_path), file_format='plan', autopilot='px4')
+    h.publish(PATH, UHPS)
+    assert spin_until(executor, lambda: h.bridge._path is not None and h.bridge._topic_uhps is not None)
+    res = h.call('export_mission')
+    assert res.success, res.message
+    doc = json.loads((tmp_path / 'mission.plan').read_text())
+    assert [i['command'] for i in doc['mission']['items']] == [22, 16, 16, 19, 16, 21]   # the loiter from uhps
+    assert str(tmp_path / 'mission.plan') in res.message
+    assert spin_until(executor, lambda: h.last_status() is not None and 'exported' in h.last_status().message)
+    keys = {kv.key: kv.value for kv in h.last_status().values}
+    assert keys['path_points'] == '5' and keys['mission_items'] == '6'
+    assert h.last_status().level == DiagnosticStatus.OK
+
+
+def test_upload_service_sends_the_mission_to_the_vehicle(ros_ctx, executor, mavsdk_vehicle):
+    h = Harness(ros_ctx, executor, connection=f'udpout:127.0.0.1:{mavsdk_vehicle.port}', autopilot='ardupilot',
+                uhps=UHPS.ravel().tolist(), hover_time=5.0, verify=True, timeout=0.5)
+    h.publish(PATH)
+    assert spin_until(executor, lambda: h.bridge._path is not None)
+    res = h.call('upload_mission')
+    assert res.success, res.message
+    assert 'verified' in res.message
+    assert mavsdk_vehicle.received.wait(2.0)
+    want = build_mission(PATH, (47.397742, 8.545594, 488.0), UHPS, MissionOptions(hover_time=5.0))
+    assert [(i.seq, i.command, i.x, i.y) for i in mavsdk_vehicle.items] == \
+        [(i.seq, i.command, i.lat_e7, i.lon_e7) for i in want.items]
+
+
+def test_services_fail_cleanly_without_a_path_or_a_vehicle(ros_ctx, executor, udp_port, tmp_path):
+    h = Harness(ros_ctx, executor, connection=f'udpout:127.0.0.1:{udp_port}', timeout=0.1, retries=0,
+                output_dir=str(tmp_path))
+    res = h.call('export_mission')
+    assert not res.success and 'no valid path received yet' in res.message
+    h.publish(PATH)
+    assert spin_until(executor, lambda: h.bridge._path is not None)
+    res = h.call('upload_mission')
+    assert not res.success and 'no MISSION_REQUEST' in res.message
+    assert spin_until(executor, lambda: h.last_status() is not None
+                      and h.last_status().level == DiagnosticStatus.ERROR)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize('points, frame, reason', [([[0, 0, 10], [1, 1, float('nan')]], 'map', 'not finite'),
+                                                   ([[0, 0, 10]], 'map', 'at least 2 points'),
+                                                   (PATH, 'odom', "expected 'map', got 'odom'")])
+def test_bad_paths_are_rejected_with_their_reason_on_status(ros_ctx, executor, points, frame, reason):
+    h = Harness(ros_ctx, executor)
+    h.publish(points, frame=frame)
+    assert spin_until(executor, lambda: h.last_status() is not None and reason in h.last_status().message)
+    assert h.last_status().level == DiagnosticStatus.ERROR and h.bridge._path is None
+
+
+def test_auto_export_and_auto_upload_on_every_new_path(ros_ctx, executor, tmp_path, mavsdk_vehicle):
+    h = Harness(ros_ctx, executor, output_dir=str(tmp_path / 'out'), auto_export=True, auto_upload=True,
+                connection=f'udpout:127.0.0.1:{mavsdk_vehicle.port}', autopilot='px4', timeout=0.5)
+    h.publish(PATH)
+    assert spin_until(executor, lambda: (tmp_path / 'out' / 'mission.waypoints').exists())
+    assert mavsdk_vehicle.received.wait(5.0) and len(mavsdk_vehicle.items) == 6
+    assert spin_until(executor, lambda: any('uploaded 6 items' in a.status[0].message for a in h.status))
+    mavsdk_vehicle.received.clear()
+    h.publish(PATH[1:])
+    assert spin_until(executor, mavsdk_vehicle.received.is_set) and len(mavsdk_vehicle.items) == 5
+    assert spin_until(executor, lambda: any('uploaded 5 items' in a.status[0].message for a in h.status))
+
+
+@pytest.mark.parametrize('name, value, reason', [
+    ('connection', 'udp:localhost', 'connection: unsupported form'),
+    ('origin_lat', 91.0, 'origin_lat: must be finite'),
+    ('autopilot', 'inav', 'autopilot: must be one of'),
+    ('finish', 'hover', 'finish: must be one of'),
+    ('hover_time', -1.0, 'hover_time: must be in'),
+    ('max_turn_angle_deg', 0.0, 'max_turn_angle_deg:'),
+    ('max_climb_angle_deg', 95.0, 'max_climb_angle_deg:'),
+    ('file_format', 'kml', 'file_format: must be one of'),
+    ('output_dir', ' ', 'output_dir: must not be empty'),
+    ('target_system', 0, 'target_system: must be in 1..255'),
+    ('timeout', 0.0, 'timeout: must be in'),
+    ('retries', 11, 'retries: must be in 0..10'),
+    ('frame_id', '', 'frame_id: must not be empty'),
+])
+def test_every_parameter_is_validated_with_a_reason(ros_ctx, executor, name, value, reason):
+    h = Harness(ros_ctx, executor)
+    result = h.bridge.set_parameters([Parameter(name, value=value)])[0]
+    assert not result.successful and reason in result.reason
+    with pytest.raises(ValueError, match=reason):
+        MavlinkBridge(context=ros_ctx, parameter_overrides=[Parameter(name, value=value)])
+
+
+def test_uhps_parameter_needs_triples_and_overrides_the_topic(ros_ctx, executor, tmp_path):
+    h = Harness(ros_ctx, executor, output_dir=str(tmp_path), autopilot='px4')
+    bad = h.bridge.set_parameters([Parameter('uhps', Parameter.Type.DOUBLE_ARRAY, [1.0, 2.0])])[0]
+    assert not bad.successful and 'x,y,z triples' in bad.reason
+    assert h.bridge.set_parameters([Parameter('uhps', Parameter.Type.DOUBLE_ARRAY, [400.0, 300.0, 0.0,
+                                                                                     0.0, 0.0, 0.0])])[0].successful
+    h.publish(PATH, UHPS)
+    assert spin_until(executor, lambda: h.bridge._path is not None and h.bridge._topic_uhps is not None)
+    assert h.call('export_mission').success
+    rows = (tmp_path / 'mission.waypoints').read_text().splitlines()[1:]
+    assert [int(r.split('\t')[3]) for r in rows] == [16, 22, 19, 16, 16, 19, 21]   # home row; hovers at 0, 3
+
+
+def test_main_refuses_bad_parameters_with_status_2(capsys):
+    assert main(['mavlink_bridge', '--ros-args', '-p', 'autopilot:=inav']) == 2
+    assert "invalid parameters: autopilot: must be one of ('ardupilot', 'px4'), got 'inav'" in capsys.readouterr().err

@@ -1,0 +1,87 @@
+"""Saved plans and the bpuav-mission command line."""
+import json
+
+import numpy as np
+import pytest
+from pymavlink import mavwp
+
+from bpuav_planner.bridge.cli import main
+from bpuav_planner.bridge.saved_plan import SavedPlanError, load_saved_plan, save_plan_json
+
+PATH = np.array([[0, 0, 45.8], [100, 100, 45.8], [200, 200, 60.0], [300, 200, 30.0], [400, 300, 0.0]])
+UHPS = [[200.0, 210.0, 0.0]]
+ORIGIN = ['--origin', '47.397742', '8.545594', '488']
+
+
+def test_the_three_saved_plan_formats_read_the_same(tmp_path):
+    save_plan_json(tmp_path / 'p.json', PATH, UHPS)
+    np.save(tmp_path / 'p.npy', PATH)
+    (tmp_path / 'p.csv').write_text('x,y,z\n' + '\n'.join(','.join(map(str, r)) for r in PATH) + '\n')
+    plans = [load_saved_plan(tmp_path / f'p.{ext}') for ext in ('json', 'npy', 'csv')]
+    for plan in plans:
+        np.testing.assert_array_equal(plan.waypoints, PATH)
+        assert plan.frame_id == 'map'
+    np.testing.assert_array_equal(plans[0].uhps, UHPS)
+    assert plans[1].uhps.shape == (0, 3)
+
+
+@pytest.mark.parametrize('name, content, match', [
+    ('p.json', '{"waypoints": [[0, 0, 10], [1, 1, NaN]]}', 'waypoints: point 1 is not finite'),
+    ('p.json', '{"waypoints": []}', 'waypoints: must have shape'),
+    ('p.json', '{"waypoints": [[0, 0, 10], [1, 1, -3]]}', 'waypoints: point 1 has negative altitude'),
+    ('p.json', '{"waypoints": [[0, 0], [1, 1]]}', r'waypoints: must have shape \(N, 3\)'),
+    ('p.json', '{"frame_id": "odom", "waypoints": [[0, 0, 10], [1, 1, 0]]}', "frame_id: must be 'map'"),
+    ('p.json', '{"waypoints": [[0, 0, 10], [1, 1, 0]], "uhps": [[1, 2]]}', 'uhps: must have shape'),
+    ('p.json', '{"waypoint": [[0, 0, 10], [1, 1, 0]]}', 'waypoints: missing'),
+    ('p.json', '{"waypoints": [[0, 0, 10], [1, 1, 0]], "speed": 3}', 'speed: unknown field'),
+    ('p.json', '[1, 2]', 'document: must be a JSON object'),
+    ('p.json', '{"waypoints": ', 'content: cannot parse'),
+    ('p.csv', 'x,y,z\n0,0,10\n1,1\n', 'waypoints: not a numeric array'),
+    ('p.csv', '0,0,10\n1,a,0\n', 'content: cannot parse'),
+    ('p.yaml', 'a: 1', "suffix: '.yaml' is not one of"),
+])
+def test_bad_saved_plans_are_named_errors(tmp_path, name, content, match):
+    (tmp_path / name).write_text(content)
+    with pytest.raises(SavedPlanError, match=match) as info:
+        load_saved_plan(tmp_path / name)
+    assert isinstance(info.value, ValueError) and str(tmp_path / name) in str(info.value)
+
+
+def test_missing_file_is_a_named_error(tmp_path):
+    with pytest.raises(SavedPlanError, match='file: No such file'):
+        load_saved_plan(tmp_path / 'none.json')
+
+
+def test_cli_writes_waypoints_and_plan_files(tmp_path, capsys):
+    save_plan_json(tmp_path / 'p.json', PATH, UHPS)
+    assert main([str(tmp_path / 'p.json'), *ORIGIN, '--out', str(tmp_path / 'm.waypoints')]) == 0
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(tmp_path / 'm.waypoints')) == 7          # home, takeoff, 3 wps + 1 loiter, land
+    assert [loader.wp(i).command for i in range(7)] == [16, 22, 16, 16, 19, 16, 21]
+    assert main([str(tmp_path / 'p.json'), *ORIGIN, '--out', str(tmp_path / 'm.plan'), '--autopilot', 'px4',
+                 '--no-uhps', '--finish', 'rtl']) == 0
+    doc = json.loads((tmp_path / 'm.plan').read_text())
+    assert [i['command'] for i in doc['mission']['items']] == [22, 16, 16, 16, 16, 20]
+    assert 'wrote 6 items' in capsys.readouterr().out
+
+
+def test_cli_uploads_to_a_vehicle(tmp_path, mavsdk_vehicle, capsys):
+    np.save(tmp_path / 'p.npy', PATH)
+    assert main([str(tmp_path / 'p.npy'), *ORIGIN, '--upload', f'udpout:127.0.0.1:{mavsdk_vehicle.port}',
+                 '--autopilot', 'px4', '--verify', '--timeout', '0.5']) == 0
+    assert mavsdk_vehicle.received.wait(2.0) and len(mavsdk_vehicle.items) == 6
+    out = capsys.readouterr().out
+    assert 'uploaded 6 items' in out and 'verified' in out
+
+
+def test_cli_exit_codes(tmp_path, udp_port, capsys):
+    save_plan_json(tmp_path / 'p.json', PATH)
+    assert main([str(tmp_path / 'p.json'), *ORIGIN]) == 2
+    assert main([str(tmp_path / 'missing.json'), *ORIGIN, '--out', str(tmp_path / 'm.plan')]) == 2
+    assert main([str(tmp_path / 'p.json'), '--origin', '95', '0', '0', '--out', str(tmp_path / 'm.plan')]) == 2
+    assert main([str(tmp_path / 'p.json'), *ORIGIN, '--upload', 'bogus']) == 2
+    assert main([str(tmp_path / 'p.json'), *ORIGIN, '--upload', f'udpout:127.0.0.1:{udp_port}',
+                 '--timeout', '0.1', '--retries', '0']) == 1
+    err = capsys.readouterr().err
+    assert 'origin.lat' in err and 'connection: unsupported form' in err and 'upload failed: no MISSION_REQUEST' in err
+    assert not (tmp_path / 'm.plan').exists()
