@@ -88,7 +88,7 @@ class MavlinkBridge(Node):
                        'last_upload_ms': '', 'last_error': ''}
         self._upload_lock = threading.Lock()
         self._worker: threading.Thread | None = None
-        self._status_pub = self.create_publisher(DiagnosticArray, 'status', LATCHED)
+        self._status_pub = self.create_publisher(DiagnosticArray, '~/status', LATCHED)
         self.create_subscription(Path, 'path', self._on_path, LATCHED)
         self.create_subscription(PoseArray, 'uhps', self._on_uhps, LATCHED)
         self.create_service(Trigger, 'export_mission', self._srv_export)

@@ -79,7 +79,7 @@ class Harness:
         self.path_pub = self.node.create_publisher(Path, 'path', LATCHED)
         self.uhps_pub = self.node.create_publisher(PoseArray, 'uhps', LATCHED)
         self.status = []
-        self.node.create_subscription(DiagnosticArray, 'status', self.status.append, 10)
+        self.node.create_subscription(DiagnosticArray, '/mavlink_bridge/status', self.status.append, 10)
         self.clients = {name: self.node.create_client(Trigger, name) for name in ('export_mission',
                                                                                   'upload_mission')}
         overrides = [Parameter(k, Parameter.Type.DOUBLE_ARRAY, v) if k == 'uhps' else Parameter(k, value=v)
