@@ -1,0 +1,83 @@
+"""The planner's latest input messages and their assembly into model-frame :class:`PlanInputs`.
+
+Two levels of checking (README, node section, "bad input"):
+
+* a message that is malformed on its own (NaN pose, wrong data length, values outside
+  -1..100) is rejected by its decoder and never stored: the previous message stays latest;
+* a combination that is invalid (layers that disagree, start/goal/UHPs off the map or in
+  another frame) is found by :meth:`InputStore.assemble`; the messages stay stored, so the
+  next good message completes a valid set again.
+"""
+from typing import Dict, List, Optional, Tuple
+
+import numpy as np
+from geometry_msgs.msg import PoseArray, PoseStamped
+from nav_msgs.msg import OccupancyGrid
+
+from bpuav_planner.planning.request import PlanInputs, PlannerSettings
+from msg_adapters.grid import LAYERS, GridMeta, check_same_meta, decode_layer, map_to_model
+from msg_adapters.poses import check_uhps, decode_pose_array, decode_pose_stamped, pose_cell
+
+
+class MissingInputError(ValueError):
+    """An input needed for a plan has not been received yet (e.g. a goal before the map)."""
+
+    def __init__(self, missing: List[str]) -> None:
+        super().__init__(f'{", ".join(missing)}: not received yet')
+        self.missing = missing
+
+
+class InputStore:
+    """Latest valid-on-their-own messages of the three layers, start, goal and UHPs."""
+
+    def __init__(self) -> None:
+        self.layers: Dict[str, OccupancyGrid] = {}
+        self.start: Optional[Tuple[np.ndarray, str]] = None
+        self.goal: Optional[Tuple[np.ndarray, str]] = None
+        self.uhps: Optional[Tuple[np.ndarray, str]] = None
+
+    def put_layer(self, name: str, msg: OccupancyGrid, settings: PlannerSettings) -> None:
+        """Store a layer after decoding it once (raises ``GridError``)."""
+        decode_layer(msg, settings.scales[name], name)
+        self.layers[name] = msg
+
+    def put_start(self, msg: PoseStamped) -> None:
+        """Store the start position (raises ``PoseError``)."""
+        self.start = decode_pose_stamped(msg, 'start')
+
+    def put_goal(self, msg: PoseStamped) -> None:
+        """Store the goal position (raises ``PoseError``)."""
+        self.goal = decode_pose_stamped(msg, 'goal')
+
+    def put_uhps(self, msg: PoseArray) -> None:
+        """Store the UHP positions (raises ``PoseError``)."""
+        self.uhps = decode_pose_array(msg, 'uhps')
+
+    def missing(self) -> List[str]:
+        """Names of the inputs not received yet, in topic order."""
+        out = [f'risk_map/{n}' for n in LAYERS if n not in self.layers]
+        return out + [n for n in ('start', 'goal', 'uhps') if getattr(self, n) is None]
+
+    def assemble(self, settings: PlannerSettings, start: Optional[PoseStamped] = None,
+                 goal: Optional[PoseStamped] = None) -> Tuple[GridMeta, PlanInputs]:
+        """``(meta, inputs)`` of the stored messages; ``start``/``goal`` override (GetPlan).
+
+        Raises :class:`MissingInputError` before a full set arrived, ``GridError`` /
+        ``PoseError`` for an invalid combination.
+        """
+        missing = [m for m in self.missing() if not (m == 'start' and start) and not (m == 'goal' and goal)]
+        if missing:
+            raise MissingInputError(missing)
+        decoded = {}
+        for name in LAYERS:
+            unknown = min(100.0 * settings.scale_buildings, settings.max_altitude) if name == 'buildings' else None
+            decoded[name] = decode_layer(self.layers[name], settings.scales[name], name, unknown)
+        meta = check_same_meta({n: m for n, (m, _) in decoded.items()})
+        s = decode_pose_stamped(start, 'start') if start is not None else self.start
+        g = decode_pose_stamped(goal, 'goal') if goal is not None else self.goal
+        start_cell = pose_cell(s[0], s[1], meta, 'start')
+        goal_cell = pose_cell(g[0], g[1], meta, 'goal')
+        uhps, frame = self.uhps
+        check_uhps(uhps, frame, meta, 'uhps')
+        return meta, PlanInputs(decoded['population'][1], decoded['traffic'][1], decoded['buildings'][1],
+                                meta.resolution, start_cell, goal_cell, map_to_model(meta, uhps))

@@ -1,0 +1,123 @@
+"""The planner node's parameters: one table of declarations and their validation.
+
+Everything here is plain data and functions (no node, no context), so the rules are tested
+without ROS. The node declares every :data:`SPECS` entry with :func:`descriptor` (type, range,
+read-only flag) and checks every change with :func:`validate`, which returns the reason of
+a rejection (rclpy itself rejects out-of-range and wrong-type values with its own reasons).
+"""
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping, Optional, Tuple
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+from bpuav_planner.algorithms import ALGORITHMS, VARIANTS
+from bpuav_planner.model import PRESETS as MODEL_PRESETS
+from bpuav_planner.model import RAW_OBJECTIVES
+from bpuav_planner.planning.compromise import RULES
+from bpuav_planner.planning.request import PlannerSettings
+from msg_adapters.grid import DEFAULT_SCALES
+
+PRESETS = tuple(MODEL_PRESETS)
+# Changing one of these only re-selects or re-times; every other parameter replans.
+NO_REPLAN = ('compromise_rule', 'replan_debounce')
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One declared parameter: default, meaning, and the limits the descriptor carries."""
+
+    name: str
+    default: Any
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    choices: Tuple[str, ...] = ()
+    read_only: bool = False
+
+
+SPECS = (
+    ParamSpec('algorithm', 'bpaima', 'optimiser', choices=tuple(ALGORITHMS)),
+    ParamSpec('variant', 'paper', 'reference (code-faithful) or paper (fixed slips), spec §9',
+              choices=tuple(VARIANTS)),
+    ParamSpec('preset', 'paper', 'model preset giving the constants not set below (spec §1.7, §9.1 S7)',
+              choices=PRESETS),
+    ParamSpec('case', 1, 'paper case 1..6 (spec §3.3); 0 = use objectives_efficiency / objectives_safety', 0, 6),
+    ParamSpec('objectives_efficiency', ['length', 'distance'],
+              "first party's objectives (case 0); names or '+'-sums such as length+height",
+              choices=tuple(RAW_OBJECTIVES)),
+    ParamSpec('objectives_safety', ['fatal', 'eco'], "second party's objectives (case 0)",
+              choices=tuple(RAW_OBJECTIVES)),
+    ParamSpec('population', 105, 'population size N', 4, 10000),
+    ParamSpec('evaluations', 40000, 'evaluation budget of one plan (about 0.5 s on the default map)', 10, 100_000_000),
+    ParamSpec('seed', 1, 'random seed of every plan', 0, 2**31 - 1),
+    ParamSpec('max_turn_deg', 60.0, 'maximum turning angle alpha_max [deg]', 1.0, 180.0),
+    ParamSpec('max_climb_deg', 45.0, 'maximum climb/descent angle beta_max [deg] (< 90)', 1.0, 89.9),
+    ParamSpec('max_altitude', 141.0, 'flight ceiling [m]', 1.0, 10000.0),
+    ParamSpec('min_altitude', 5.0, 'minimum altitude above the ground or a building [m]', 0.0, 10000.0),
+    ParamSpec('uav_speed', 10.0, 'flight speed v [m/s]', 0.1, 200.0),
+    ParamSpec('uav_mass', 1.38, 'UAV mass [kg] (the model takes grams, spec §1.7)', 0.001, 1000.0),
+    ParamSpec('scale_population', DEFAULT_SCALES['population'], 'persons per OccupancyGrid unit', 1e-6, 1e6),
+    ParamSpec('scale_traffic', DEFAULT_SCALES['traffic'], 'vehicles per OccupancyGrid unit', 1e-6, 1e6),
+    ParamSpec('scale_buildings', DEFAULT_SCALES['buildings'], 'building metres per OccupancyGrid unit', 1e-6, 1e6),
+    ParamSpec('compromise_rule', 'min_max_regret', 'rule picking the published path', choices=RULES),
+    ParamSpec('replan_debounce', 0.05, 'quiet time [s] that coalesces bursts of inputs', 0.0, 10.0),
+    ParamSpec('warm_start', False, 'seed a replan with the previous population (same dimension only)'),
+    ParamSpec('use_default_scenario', False, 'plan on the embedded default scenario instead of topics',
+              read_only=True),
+)
+SPEC_BY_NAME = {s.name: s for s in SPECS}
+
+
+def descriptor(spec: ParamSpec) -> ParameterDescriptor:
+    """ParameterDescriptor of ``spec``: description, numeric range, read-only flag."""
+    d = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    if spec.choices:
+        d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    if spec.low is not None:
+        if isinstance(spec.default, int):
+            d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
+        elif isinstance(spec.default, float):
+            d.floating_point_range = [FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high),
+                                                         step=0.0)]
+    return d
+
+
+def _check_one(spec: ParamSpec, value: Any) -> Optional[str]:
+    if spec.choices and isinstance(spec.default, list):
+        if len(value) == 0:
+            return f'{spec.name}: must name at least one objective'
+        # An objective is a raw name or a '+'-sum of them (cases 2 and 5 use length+height, spec §3.3).
+        unknown = [v for v in value if any(part not in spec.choices for part in v.split('+'))]
+        if unknown:
+            return f'{spec.name}: unknown objective(s) {unknown}; known: {", ".join(spec.choices)} and +-sums'
+        if len(set(value)) != len(value):
+            return f'{spec.name}: duplicate objective names {list(value)}'
+    elif spec.choices and value not in spec.choices:
+        return f'{spec.name}: {value!r} is not one of {", ".join(spec.choices)}'
+    if isinstance(value, float) and not math.isfinite(value):
+        return f'{spec.name}: must be finite'
+    return None
+
+
+def validate(changes: Mapping[str, Any], current: Mapping[str, Any]) -> Optional[str]:
+    """Reason why ``changes`` (name -> value) cannot be applied on top of ``current``, or None."""
+    for name, value in changes.items():
+        spec = SPEC_BY_NAME.get(name)
+        if spec is None:
+            continue
+        reason = _check_one(spec, value)
+        if reason:
+            return reason
+    merged = {**current, **changes}
+    if merged['min_altitude'] >= merged['max_altitude']:
+        return (f'min_altitude: {merged["min_altitude"]} must be below max_altitude '
+                f'{merged["max_altitude"]}')
+    if merged['case'] == 0:
+        both = list(merged['objectives_efficiency']) + list(merged['objectives_safety'])
+        if len(set(both)) != len(both):
+            return f'objectives_efficiency/objectives_safety: an objective belongs to one party only, got {both}'
+    return None
+
+
+DEFAULTS = PlannerSettings.from_values({s.name: s.default for s in SPECS})

@@ -1,0 +1,12 @@
+"""Topic and service names and their QoS, shared by the nodes, the demo and the tests (README, node section)."""
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# Reliable + transient-local + keep-last 1: a late subscriber still gets the last message.
+LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LAYER_TOPICS = {'population': 'risk_map/population', 'traffic': 'risk_map/traffic',
+                'buildings': 'risk_map/buildings'}
+START, GOAL, UHPS = 'start', 'goal', 'uhps'
+PATH, ALTERNATIVES, OBJECTIVES, STATUS = 'path', 'alternatives', 'alternatives/objectives', 'status'
+SELECT = 'select_alternative'
+GET_PLAN = 'get_plan'

@@ -1,0 +1,27 @@
+# Parameters of the planner node (README, node section). Load with
+#   planner --ros-args --params-file config/planner.yaml
+# Every value below is the built-in default; edit what you need.
+planner:
+  ros__parameters:
+    algorithm: bpaima            # nsga2 | optmpnds | optmpnds2 | bpnnia | bpheia | bpaima
+    variant: paper               # reference | paper (spec §9)
+    preset: paper                # paper | test | main2: constants not set here
+    case: 1                      # 1..6 (spec §3.3); 0 = the two lists below
+    objectives_efficiency: [length, distance]
+    objectives_safety: [fatal, eco]
+    population: 105
+    evaluations: 40000           # about 0.5 s per plan on the default map (README)
+    seed: 1
+    max_turn_deg: 60.0
+    max_climb_deg: 45.0
+    max_altitude: 141.0
+    min_altitude: 5.0
+    uav_speed: 10.0              # m/s
+    uav_mass: 1.38               # kg
+    scale_population: 1.2        # persons per OccupancyGrid unit (full scale 120)
+    scale_traffic: 0.6           # vehicles per unit (full scale 60)
+    scale_buildings: 1.5         # metres per unit (full scale 150 m)
+    compromise_rule: min_max_regret   # min_max_regret | utopia_distance
+    replan_debounce: 0.05        # s
+    warm_start: false
+    use_default_scenario: false

@@ -1,0 +1,61 @@
+"""The planner's state <-> diagnostic_msgs/DiagnosticArray (one DiagnosticStatus).
+
+``message`` is the state (idle / planning / ok / error); ``values`` carry ``state``,
+``algorithm``, ``evaluations``, ``elapsed_s``, ``alternatives``, ``selected``, ``generation``
+and ``last_error`` (``ErrorType: field: reason`` of the latest rejected input or failed plan,
+empty when none). Level is OK except ``error`` (ERROR).
+"""
+from dataclasses import asdict, dataclass, fields
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+from msg_adapters.errors import AdapterError
+
+STATES = ('idle', 'planning', 'ok', 'error')
+STATUS_NAME = 'bpuav_planner'
+
+
+@dataclass(frozen=True)
+class PlannerStatus:
+    """What ``status`` reports; ``elapsed_s`` is the last optimisation's wall time."""
+
+    state: str = 'idle'
+    algorithm: str = ''
+    evaluations: int = 0
+    elapsed_s: float = 0.0
+    alternatives: int = 0
+    selected: int = -1
+    generation: int = 0
+    last_error: str = ''
+
+
+def encode_status(status: PlannerStatus, hardware_id: str = '', stamp=None) -> DiagnosticArray:
+    """DiagnosticArray with the single status of the planner."""
+    if status.state not in STATES:
+        raise AdapterError('status.state', f'{status.state!r} not in {STATES}')
+    st = DiagnosticStatus(name=STATUS_NAME, hardware_id=hardware_id, message=status.state,
+                          level=DiagnosticStatus.ERROR if status.state == 'error' else DiagnosticStatus.OK)
+    st.values = [KeyValue(key=k, value=str(v)) for k, v in asdict(status).items()]
+    msg = DiagnosticArray(status=[st])
+    if stamp is not None:
+        msg.header.stamp = stamp
+    return msg
+
+
+def decode_status(msg: DiagnosticArray, field: str = 'status') -> PlannerStatus:
+    """The :class:`PlannerStatus` of the planner's entry; raises :class:`AdapterError`."""
+    mine = [s for s in msg.status if s.name == STATUS_NAME]
+    if len(mine) != 1:
+        raise AdapterError(f'{field}.status', f'expected one {STATUS_NAME!r} entry, got {len(mine)}')
+    kv = {v.key: v.value for v in mine[0].values}
+    out = {}
+    for f in fields(PlannerStatus):
+        if f.name not in kv:
+            raise AdapterError(f'{field}.values', f'missing key {f.name!r}')
+        try:
+            out[f.name] = f.type(kv[f.name]) if f.type is not str else kv[f.name]
+        except ValueError:
+            raise AdapterError(f'{field}.values[{f.name}]', f'{kv[f.name]!r} is not a {f.type.__name__}') from None
+    if out['state'] not in STATES:
+        raise AdapterError(f'{field}.values[state]', f'{out["state"]!r} not in {STATES}')
+    return PlannerStatus(**out)

@@ -1,0 +1,26 @@
+"""The one error family raised by the message adapters.
+
+The node catches exactly these (plus the model's ``ScenarioError``) per callback, so a
+malformed message is reported in ``status`` and the log and never stops the node.
+"""
+
+
+class AdapterError(ValueError):
+    """A message field that cannot be converted; ``str()`` names the field and the reason."""
+
+    def __init__(self, field: str, reason: str) -> None:
+        super().__init__(f'{field}: {reason}')
+        self.field = field
+        self.reason = reason
+
+
+class GridError(AdapterError):
+    """A risk-map layer (OccupancyGrid) that is malformed or disagrees with the other layers."""
+
+
+class PoseError(AdapterError):
+    """A start, goal or UHP pose that is not finite, not in the map frame or off the map."""
+
+
+class SelectionError(AdapterError):
+    """A ``select_alternative`` index outside the current common-Pareto set."""

@@ -1,0 +1,28 @@
+"""ROS fixtures of the node tests: a private Context per test and a multi-threaded executor.
+
+The session-wide isolation (domain id, log dir, loopback discovery) comes from test/conftest.py.
+"""
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+
+
+@pytest.fixture
+def ros_ctx():
+    """A fresh rclpy Context, shut down after the test."""
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    ctx.try_shutdown()
+
+
+@pytest.fixture
+def executor(ros_ctx):
+    """A MultiThreadedExecutor (the planner's GetPlan runs in a reentrant group) that destroys its nodes."""
+    ex = MultiThreadedExecutor(num_threads=4, context=ros_ctx)
+    yield ex
+    nodes = list(ex.get_nodes())
+    ex.shutdown(timeout_sec=2.0)
+    for node in nodes:
+        node.destroy_node()

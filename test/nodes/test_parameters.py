@@ -1,0 +1,89 @@
+"""Parameter declarations, rejections with their reasons, and the params file."""
+import dataclasses
+import pathlib
+
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+
+from bpuav_planner.nodes.parameters import DEFAULTS, SPEC_BY_NAME, SPECS, validate
+from bpuav_planner.nodes.planner_node import PlannerNode
+from bpuav_planner.planning.request import PlannerSettings
+
+CONFIG = pathlib.Path(__file__).resolve().parents[2] / 'config' / 'planner.yaml'
+
+
+def test_specs_match_the_settings_fields():
+    assert {f.name for f in dataclasses.fields(PlannerSettings)} == set(SPEC_BY_NAME)
+    assert DEFAULTS.algorithm == 'bpaima' and DEFAULTS.variant == 'paper' and DEFAULTS.preset == 'paper'
+
+
+def test_pure_validation_reasons():
+    current = {s.name: s.default for s in SPECS}
+    assert validate({'seed': 3}, current) is None
+    assert "algorithm: 'astar' is not one of" in validate({'algorithm': 'astar'}, current)
+    assert 'min_altitude: 150.0 must be below max_altitude' in validate({'min_altitude': 150.0}, current)
+    assert "unknown objective(s) ['speed']" in validate({'objectives_safety': ['speed']}, current)
+    assert 'must name at least one objective' in validate({'objectives_safety': []}, current)
+    assert 'belongs to one party only' in validate({'case': 0, 'objectives_safety': ['distance']}, current)
+    assert 'duplicate' in validate({'objectives_efficiency': ['length', 'length']}, current)
+
+
+REJECTIONS = [
+    (Parameter('algorithm', value='dijkstra'), "algorithm: 'dijkstra' is not one of nsga2"),
+    (Parameter('variant', value='fast'), "variant: 'fast' is not one of"),
+    (Parameter('compromise_rule', value='vote'), "compromise_rule: 'vote' is not one of"),
+    (Parameter('evaluations', value=5), 'Parameter evaluations out of range'),
+    (Parameter('max_climb_deg', value=90.0), 'Parameter max_climb_deg out of range'),
+    (Parameter('seed', value='one'), 'Wrong parameter type'),
+    (Parameter('min_altitude', value=200.0), 'min_altitude: 200.0 must be below max_altitude'),
+    (Parameter('objectives_efficiency', value=['length', 'speed']), "unknown objective(s) ['speed']"),
+    (Parameter('use_default_scenario', value=True), 'Trying to set a read-only parameter'),
+]
+
+
+@pytest.mark.parametrize('param, reason', REJECTIONS, ids=[p.name for p, _ in REJECTIONS])
+def test_node_rejects_with_reason(ros_ctx, param, reason):
+    node = PlannerNode(context=ros_ctx)
+    try:
+        result = node.set_parameters([param])[0]
+        assert not result.successful and reason in result.reason, result.reason
+        assert node.get_parameter(param.name).value == SPEC_BY_NAME[param.name].default
+    finally:
+        node.destroy_node()
+
+
+def test_descriptors_carry_ranges(ros_ctx):
+    node = PlannerNode(context=ros_ctx)
+    try:
+        d = node.describe_parameter('max_turn_deg')
+        assert d.floating_point_range[0].from_value == 1.0 and d.floating_point_range[0].to_value == 180.0
+        assert node.describe_parameter('population').integer_range[0].from_value == 4
+        assert 'bpaima' in node.describe_parameter('algorithm').additional_constraints
+    finally:
+        node.destroy_node()
+
+
+def test_params_file_loads():
+    ctx = Context()
+    rclpy.init(context=ctx, args=['planner', '--ros-args', '--params-file', str(CONFIG),
+                                  '-p', 'evaluations:=1234'])
+    try:
+        node = PlannerNode(context=ctx)
+        assert node.settings == dataclasses.replace(DEFAULTS, evaluations=1234)
+        node.destroy_node()
+    finally:
+        ctx.try_shutdown()
+
+
+def test_invalid_params_file_value_is_refused(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('planner:\n  ros__parameters:\n    algorithm: astar\n')
+    ctx = Context()
+    rclpy.init(context=ctx, args=['planner', '--ros-args', '--params-file', str(bad)])
+    try:
+        with pytest.raises(Exception, match="algorithm: 'astar' is not one of"):
+            PlannerNode(context=ctx)
+    finally:
+        ctx.try_shutdown()

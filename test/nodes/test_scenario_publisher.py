@@ -1,0 +1,45 @@
+"""scenario_publisher: the default city and a scenario file as the planner's input topics."""
+import numpy as np
+from geometry_msgs.msg import PoseArray, PoseStamped
+from nav_msgs.msg import OccupancyGrid
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from bpuav_planner.model import default_scenario, save_scenario
+from bpuav_planner.nodes.scenario_publisher import ScenarioPublisher
+from bpuav_planner.nodes.topics import GOAL, LATCHED, LAYER_TOPICS, START, UHPS
+from msg_adapters.grid import DEFAULT_SCALES, cell_of, decode_layer, map_to_model
+from msg_adapters.poses import decode_pose_array, decode_pose_stamped
+from node_helpers import spin_until
+
+
+def _receive(ctx, executor, **params):
+    pub = ScenarioPublisher(context=ctx, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
+    sink = Node('sink', context=ctx)
+    got = {}
+    for topic, kind in [*((t, OccupancyGrid) for t in LAYER_TOPICS.values()), (START, PoseStamped),
+                        (GOAL, PoseStamped), (UHPS, PoseArray)]:
+        sink.create_subscription(kind, topic, lambda m, t=topic: got.__setitem__(t, m), LATCHED)
+    executor.add_node(pub)
+    executor.add_node(sink)
+    assert spin_until(executor, lambda: len(got) == 6)
+    return pub, got
+
+
+def test_publishes_the_default_city_latched(ros_ctx, executor):
+    scn = default_scenario()
+    pub, got = _receive(ros_ctx, executor)
+    for name, topic in LAYER_TOPICS.items():
+        meta, values = decode_layer(got[topic], DEFAULT_SCALES[name], name)
+        assert meta == pub.meta and np.max(np.abs(values - getattr(scn, name))) <= 0.5 * DEFAULT_SCALES[name]
+    assert cell_of(pub.meta, *decode_pose_stamped(got[START], 's')[0][:2], 's') == scn.start
+    assert cell_of(pub.meta, *decode_pose_stamped(got[GOAL], 'g')[0][:2], 'g') == scn.goal
+    assert np.allclose(map_to_model(pub.meta, decode_pose_array(got[UHPS], 'u')[0]), scn.uhps)
+
+
+def test_publishes_a_scenario_file_with_an_origin(ros_ctx, executor, tmp_path):
+    scn = default_scenario().replace(goal=(40, 30), name='file')
+    path = save_scenario(scn, tmp_path / 'city.npz')
+    pub, got = _receive(ros_ctx, executor, scenario_file=str(path), origin_x=-1000.0, frame_id='world')
+    assert got[GOAL].header.frame_id == 'world' and pub.meta.origin_x == -1000.0
+    assert cell_of(pub.meta, *decode_pose_stamped(got[GOAL], 'g')[0][:2], 'g') == (40, 30)

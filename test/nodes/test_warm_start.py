@@ -1,0 +1,26 @@
+"""warm_start: a replan is seeded with the previous final population only when the parameter is on."""
+import pytest
+from rclpy.parameter import Parameter
+
+import bpuav_planner.nodes.planner_node as planner_node
+from node_helpers import SMALL_BUDGET, spin_until
+
+
+@pytest.mark.parametrize('warm', [True, False])
+def test_replan_seeds_with_previous_population(ros_ctx, executor, monkeypatch, warm):
+    seen = []
+    real = planner_node.solve
+
+    def recording_solve(problem, settings, should_stop=None, initial_population=None):
+        seen.append(None if initial_population is None else initial_population.shape)
+        return real(problem, settings, should_stop, initial_population)
+    monkeypatch.setattr(planner_node, 'solve', recording_solve)
+    params = {**SMALL_BUDGET, 'use_default_scenario': True, 'warm_start': warm}
+    node = planner_node.PlannerNode(context=ros_ctx, parameter_overrides=[Parameter(k, value=v)
+                                                                          for k, v in params.items()])
+    executor.add_node(node)
+    assert spin_until(executor, lambda: node.plans_published == 1)
+    node.set_parameters([Parameter('seed', value=5)])
+    assert spin_until(executor, lambda: node.plans_published == 2)
+    assert seen[0] is None
+    assert seen[-1] == ((node.plan.population.shape[0], 96) if warm else None)

@@ -1,0 +1,77 @@
+"""Plan requests and plans without ROS (bpuav_planner.planning.request, .solve)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from bpuav_planner.model import ScenarioError, default_scenario
+from bpuav_planner.planning.compromise import select_compromise
+from bpuav_planner.planning.request import (PlannerSettings, base_scenario, build_problem_for, build_scenario,
+                                            inputs_from_scenario)
+from bpuav_planner.planning.solve import PlanError, alternatives_table, objective_labels, reselect, solve
+
+SETTINGS = PlannerSettings(
+    algorithm='bpaima', variant='paper', preset='paper', case=1, objectives_efficiency=('length', 'distance'),
+    objectives_safety=('fatal', 'eco'), population=30, evaluations=3000, seed=1, max_turn_deg=60.0,
+    max_climb_deg=45.0, max_altitude=141.0, min_altitude=5.0, uav_speed=10.0, uav_mass=1.38,
+    scale_population=1.2, scale_traffic=0.6, scale_buildings=1.5, compromise_rule='min_max_regret',
+    replan_debounce=0.05, warm_start=False, use_default_scenario=False)
+
+
+def test_build_scenario_applies_inputs_and_limits():
+    base = base_scenario(SETTINGS)
+    inputs = dataclasses.replace(inputs_from_scenario(base), goal=(44, 44))
+    s = dataclasses.replace(SETTINGS, max_climb_deg=30.0, uav_mass=2.0, uav_speed=12.0, min_altitude=8.0)
+    scn = build_scenario(base, inputs, s)
+    assert scn.goal == (44, 44) and math.isclose(scn.beta_max, math.pi / 6)
+    assert scn.uav.m == 2000.0 and scn.uav.v == 12.0 and scn.min_altitude == 8.0
+    assert np.array_equal(scn.population, base.population)
+
+
+def test_invalid_requests_raise_scenario_errors():
+    base = base_scenario(SETTINGS)
+    inputs = inputs_from_scenario(base)
+    with pytest.raises(ScenarioError, match='goal: equals start'):
+        build_scenario(base, dataclasses.replace(inputs, goal=inputs.start), SETTINGS)
+    with pytest.raises(ScenarioError, match='max_altitude'):
+        build_scenario(base, inputs, dataclasses.replace(SETTINGS, max_altitude=100.0))
+    with pytest.raises(ScenarioError, match='objectives'):
+        build_problem_for(base, dataclasses.replace(SETTINGS, case=0, objectives_safety=('speed',)))
+
+
+def test_case_zero_uses_the_objective_lists():
+    s = dataclasses.replace(SETTINGS, case=0, objectives_efficiency=('length+height',),
+                            objectives_safety=('fatal', 'noise'))
+    problem = build_problem_for(default_scenario(), s)
+    assert problem.objective_names == ('length+height', 'fatal', 'noise')
+    assert objective_labels(problem) == ('efficiency:length+height', 'safety:fatal', 'safety:noise')
+
+
+def test_solve_returns_feasible_unique_alternatives_with_their_objectives():
+    problem = build_problem_for(default_scenario(), SETTINGS)
+    plan = solve(problem, SETTINGS)
+    assert not plan.cancelled and plan.evaluations >= SETTINGS.evaluations
+    assert len(plan.tracks) == len(plan.objectives) >= 1
+    assert len(np.unique(plan.objectives, axis=0)) == len(plan.objectives)
+    assert plan.compromise == select_compromise(plan.objectives, plan.party_columns, 'min_max_regret')
+    for xyz in plan.tracks:
+        assert xyz.shape == (49, 3) and xyz[-1, 2] == 0.0
+    assert plan.labels == ('efficiency:length', 'efficiency:distance', 'safety:fatal', 'safety:eco')
+    other = reselect(plan, 'utopia_distance')
+    assert other.compromise == select_compromise(plan.objectives, plan.party_columns, 'utopia_distance')
+    table = alternatives_table(plan.objectives, plan.labels, plan.compromise)
+    assert table.count('\n') == len(plan.tracks) and '*' in table
+
+
+def test_warm_start_of_another_dimension_is_ignored_and_stop_cancels():
+    problem = build_problem_for(default_scenario(), SETTINGS)
+    wrong = np.zeros((5, problem.n_var + 2))
+    plan = solve(problem, SETTINGS, should_stop=lambda: True, initial_population=wrong)
+    assert plan.cancelled and plan.evaluations < SETTINGS.evaluations
+
+
+def test_no_feasible_path_is_a_plan_error():
+    problem = build_problem_for(default_scenario(), SETTINGS)
+    with pytest.raises(PlanError, match='no feasible path after'):
+        solve(problem, dataclasses.replace(SETTINGS, evaluations=20, population=10))
