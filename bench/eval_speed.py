@@ -35,9 +35,11 @@ def main() -> None:
     args = parser.parse_args()
     scn = load_preset('test')
     problem = build_problem(scn, case=1)
+    exact = build_problem(scn, case=1, libm_pow=True)
     rng = np.random.default_rng(1)
     problem.evaluate(rng.uniform(problem.lower, problem.upper, size=(2, problem.n_var)))   # compile/load
     problem.evaluate_full(rng.uniform(problem.lower, problem.upper, size=(2, problem.n_var)))
+    exact.evaluate(rng.uniform(problem.lower, problem.upper, size=(2, problem.n_var)))
     X_naive = rng.uniform(problem.lower, problem.upper, size=(20, problem.n_var))
     naive_us = best_time(lambda: naive_model.evaluate(X_naive, scn, problem.objective_names), 3) / 20 * 1e6
     print(f'case 1, D = {problem.n_var}, one thread')
@@ -45,9 +47,10 @@ def main() -> None:
     for n in (105, 10_000):
         X = rng.uniform(problem.lower, problem.upper, size=(n, problem.n_var))
         repeat = args.repeat if n <= 1000 else max(3, args.repeat // 10)
-        for name, fn in (('evaluate', problem.evaluate), ('evaluate_full', problem.evaluate_full)):
+        for name, fn in (('evaluate', problem.evaluate), ('evaluate_full', problem.evaluate_full),
+                         ('evaluate, libm_pow=True', exact.evaluate)):
             us = best_time(lambda: fn(X), repeat) / n * 1e6
-            print(f'{name:13s} batch {n:6d}: {us:8.3f} us/eval   {naive_us / us:8.0f}x faster than naive')
+            print(f'{name:23s} batch {n:6d}: {us:8.3f} us/eval   {naive_us / us:8.0f}x faster than naive')
 
 
 if __name__ == '__main__':

@@ -25,7 +25,7 @@ SCALE_HEIGHT_KM = 10.7      # density scale height (km) of ``htorou``
 (K_CELL, K_MINALT, K_MAXALT, K_ALPHA, K_BETA, K_R, K_P1, K_RI, K_SHIT, K_RHOA, K_M, K_MIMP,
  K_SQAB, K_BETAJ, K_EXP, K_EMU, K_RPDFLOOR, K_MU, K_SIGMA, K_SQ2PI, K_2S2,
  K_NKL, K_NFT, K_ND2, K_NFLOOR, K_POPSUM, K_W, K_W15, K_G32, K_AREA, K_ROTORS, K_V, K_CLIMBG,
- K_COSA, K_TANB, N_CONSTANTS) = range(36)
+ K_COSA, K_TANB, K_SQRT, N_CONSTANTS) = range(37)
 
 
 @jit
@@ -35,8 +35,14 @@ def _rpd(h, mu, sigma, sq2pi, two_s2):
     return 1.0 / (h * sigma * sq2pi) * math.exp(-(t * t) / two_s2)
 
 
-def kernel_constants(scn: Scenario) -> np.ndarray:
-    """Per-scenario constants of the kernel, each computed the reference's way (spec §3)."""
+def kernel_constants(scn: Scenario, libm_pow: bool = False) -> np.ndarray:
+    """Per-scenario constants of the kernel, each computed the reference's way (spec §3).
+
+    ``libm_pow``: evaluate getR_pf's ``(beta / E_imp) ^ (1 / (4 S_c))`` with libm's ``pow``
+    as the reference does, even for the usual exponent 0.5, where the default takes the
+    correctly rounded ``sqrt`` instead (a third faster; equal to pow except for a last-ulp
+    difference on ~0.1 % of arguments, far inside the 1e-12 golden tolerance).
+    """
     u, sw = scn.uav, scn.switches
     c = np.zeros(N_CONSTANTS)
     c[K_CELL], c[K_MINALT], c[K_MAXALT] = scn.cell_size, scn.min_altitude, scn.max_altitude
@@ -61,6 +67,7 @@ def kernel_constants(scn: Scenario) -> np.ndarray:
     # Conservative skip thresholds: below them acos/atan cannot exceed the limit.
     c[K_COSA] = math.cos(scn.alpha_max) + 1e-6
     c[K_TANB] = math.tan(scn.beta_max) * (1 - 1e-6)
+    c[K_SQRT] = 1.0 if c[K_EXP] == 0.5 and not libm_pow else 0.0
     return c
 
 
@@ -161,9 +168,9 @@ def _evaluate_kernel(X, lower, upper, segments, walk_axis, walk_sign, cross_sign
             if need_fatal:
                 v = math.sqrt(c[K_P1] * (1 - math.exp(-(h * c[K_RI] * c[K_SHIT] * c[K_RHOA]) / c[K_M])))
                 e_imp = c[K_MIMP] * v * v / 2
-                # pow even for the exponent 0.5: libm's pow is not correctly rounded and
-                # differs from sqrt for ~0.1 % of arguments; the reference calls pow.
-                r_pf = 1 / (1 + c[K_SQAB] * (c[K_BETAJ] / e_imp) ** c[K_EXP])
+                ratio = c[K_BETAJ] / e_imp
+                root = math.sqrt(ratio) if c[K_SQRT] != 0.0 else ratio ** c[K_EXP]
+                r_pf = 1 / (1 + c[K_SQAB] * root)
                 fatal += crash_pop[ci[k], cj[k]] * r_pf * c[K_SHIT] + vehicle_risk[ci[k], cj[k]]
             if need_eco:
                 if h > c[K_EMU]:

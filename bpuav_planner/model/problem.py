@@ -40,7 +40,8 @@ class Problem:
     ``party_names``.
     """
 
-    def __init__(self, scenario: Scenario, parties: tuple, party_names: tuple) -> None:
+    def __init__(self, scenario: Scenario, parties: tuple, party_names: tuple,
+                 libm_pow: bool = False) -> None:
         """Precompute bounds, turn table, kernel constants and objective columns."""
         self.scenario = scenario
         self.frame = walk_frame(scenario.start, scenario.goal, scenario.shape)
@@ -68,7 +69,7 @@ class Problem:
         self._need = need
         self._need_all = np.ones(len(RAW_OBJECTIVES), dtype=np.bool_)
         self._lo_turn, self._hi_turn = turn_table(scenario.y_step, scenario.alpha_max)
-        self._constants = kernel_constants(scenario)
+        self._constants = kernel_constants(scenario, libm_pow)
         self._uhp_norm2 = np.array([(u[0] * u[0] + u[1] * u[1]) + u[2] * u[2] for u in scenario.uhps])
         crash_pop, vehicle_risk = risk_layers(scenario)
         self._layers = tuple(np.ascontiguousarray(a) for a in
@@ -134,13 +135,14 @@ class Problem:
 
 
 def build_problem(scenario: Scenario, case: int | None = None, objectives=None,
-                  party_names=None) -> Problem:
+                  party_names=None, libm_pow: bool = False) -> Problem:
     """A :class:`Problem` for paper ``case`` 1..6 (spec §3.3) or per-party ``objectives``.
 
     ``objectives``: K >= 2 lists of objective names from ``RAW_OBJECTIVES`` or
     '+'-sums of them, e.g. ``[['length+height', 'distance'], ['fatal', 'noise']]``.
     ``party_names`` defaults to ('efficiency', 'safety') for a case and
-    ('party1', ..., 'partyK') for user lists.
+    ('party1', ..., 'partyK') for user lists. ``libm_pow=True`` reproduces the
+    reference's libm ``pow`` call bit for bit (see :func:`.objectives.kernel_constants`).
     """
     if not isinstance(scenario, Scenario):
         raise ScenarioError('scenario', f'must be a Scenario, got {type(scenario).__name__}')
@@ -155,4 +157,4 @@ def build_problem(scenario: Scenario, case: int | None = None, objectives=None,
     names = default_names if party_names is None else tuple(str(n) for n in party_names)
     if len(names) != len(parties):
         raise ScenarioError('party_names', f'{len(names)} names for {len(parties)} parties')
-    return Problem(scenario, parties, names)
+    return Problem(scenario, parties, names, libm_pow)

@@ -48,9 +48,10 @@ def test_every_number_of_the_case(golden_scenario, case, read_golden, assert_clo
 
 @pytest.mark.parametrize('case', range(1, 7))
 def test_the_kernel_is_bit_exact_on_the_golden_rows(golden_scenario, case, read_golden):
-    """Beyond the tolerance: fit and parts agree bit for bit (one known 1-ulp eco sum in case 2)."""
+    """Beyond the tolerance, with libm's pow as the reference calls it: fit and parts agree bit
+    for bit (one known 1-ulp eco sum in case 2)."""
     header, g = read_golden(f'case_test_{case}.npz')
-    ev = build_problem(golden_scenario, case=case).evaluate_full(g['X'])
+    ev = build_problem(golden_scenario, case=case, libm_pow=True).evaluate_full(g['X'])
     parts = dict(zip(header['parts_columns'], g['parts'].T))
     np.testing.assert_array_equal(ev.F, g['fit'])
     mismatches = sum(int(np.sum(ev.raw[:, col] != parts[name])) for name, col in RAW_PARTS.items())
