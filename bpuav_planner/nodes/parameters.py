@@ -65,6 +65,8 @@ SPECS = (
     ParamSpec('warm_start', False, 'seed a replan with the previous population (same dimension only)'),
     ParamSpec('use_default_scenario', False, 'plan on the embedded default scenario instead of topics',
               read_only=True),
+    ParamSpec('latched_poses', True, 'subscribe start/goal/uhps transient_local (false: volatile, which also '
+              'accepts volatile publishers such as RViz goal tools)', read_only=True),
 )
 SPEC_BY_NAME = {s.name: s for s in SPECS}
 

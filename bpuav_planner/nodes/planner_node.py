@@ -40,7 +40,7 @@ from bpuav_planner.nodes.parameters import NO_REPLAN, SPECS, descriptor, validat
 from bpuav_planner.nodes.replanning import Replanner
 from bpuav_planner.nodes.scenario_publisher import scenario_messages, scenario_meta
 from bpuav_planner.nodes.topics import (ALTERNATIVES, GET_PLAN, GOAL, LATCHED, LAYER_TOPICS, OBJECTIVES, PATH,
-                                        SELECT, START, STATUS, UHPS)
+                                        RELIABLE_VOLATILE, SELECT, START, STATUS, UHPS)
 from bpuav_planner.planning.request import (PlannerSettings, base_scenario, build_problem_for, build_scenario)
 from bpuav_planner.planning.solve import Plan, PlanError, alternatives_table, reselect, solve
 from msg_adapters.alternatives import decode_selection, encode_markers, encode_objectives
@@ -93,9 +93,11 @@ class PlannerNode(Node):
         self._pub_status = self.create_publisher(DiagnosticArray, STATUS, LATCHED)
         for name, topic in LAYER_TOPICS.items():
             self.create_subscription(OccupancyGrid, topic, lambda m, n=name: self._on_layer(n, m), LATCHED)
-        self.create_subscription(PoseStamped, START, self._on_start, LATCHED)
-        self.create_subscription(PoseStamped, GOAL, self._on_goal, LATCHED)
-        self.create_subscription(PoseArray, UHPS, self._on_uhps, LATCHED)
+        # A transient_local subscription does not match a volatile publisher (RViz's goal tool).
+        pose_qos = LATCHED if self.get_parameter('latched_poses').value else RELIABLE_VOLATILE
+        self.create_subscription(PoseStamped, START, self._on_start, pose_qos)
+        self.create_subscription(PoseStamped, GOAL, self._on_goal, pose_qos)
+        self.create_subscription(PoseArray, UHPS, self._on_uhps, pose_qos)
         self.create_subscription(UInt32, SELECT, self._on_select, 10)
         self.create_service(GetPlan, GET_PLAN, self._on_get_plan, callback_group=ReentrantCallbackGroup())
         self._replanner = Replanner(self._run_plan, self._publish_plan, self._plan_failed, self._plan_started,

@@ -4,6 +4,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 # Reliable + transient-local + keep-last 1: a late subscriber still gets the last message.
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# Reliable + volatile: matches volatile and latched publishers alike (no history for late joiners).
+RELIABLE_VOLATILE = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.VOLATILE)
 LAYER_TOPICS = {'population': 'risk_map/population', 'traffic': 'risk_map/traffic',
                 'buildings': 'risk_map/buildings'}
 START, GOAL, UHPS = 'start', 'goal', 'uhps'

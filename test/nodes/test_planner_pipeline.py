@@ -96,3 +96,26 @@ def test_parameter_change_replans_and_compromise_change_only_reselects(ros_ctx, 
     spin_for(executor, 0.3)
     assert planner.plans_published == 2 and planner.settings.compromise_rule == 'utopia_distance'
     assert math.isfinite(planner.status.elapsed_s)
+
+
+def test_volatile_pose_publishers_are_heard_with_latched_poses_off(ros_ctx, executor):
+    """RViz-style tools publish volatile: with latched_poses:=false their poses still plan."""
+    from rclpy.qos import QoSProfile
+    from bpuav_planner.nodes.scenario_publisher import scenario_messages
+    from bpuav_planner.nodes.topics import START, UHPS
+    from geometry_msgs.msg import PoseArray
+    pub = ScenarioPublisher(context=ros_ctx)
+    planner = make_planner(ros_ctx, latched_poses=False)
+    probe = Probe(ros_ctx)
+    for n in (pub, planner, probe):
+        executor.add_node(n)
+    msgs = scenario_messages(default_scenario(), pub.meta)
+    volatile = {t: probe.create_publisher(k, t, QoSProfile(depth=10))
+                for t, k in ((START, PoseStamped), (GOAL, PoseStamped), (UHPS, PoseArray))}
+    assert spin_until(executor, lambda: all(p.get_subscription_count() >= 1 for p in volatile.values()))
+    volatile[START].publish(msgs[START])
+    volatile[UHPS].publish(msgs[UHPS])
+    volatile[GOAL].publish(encode_pose_stamped(np.array([4450.0, 4450.0, 0.0]), 'map'))
+    assert spin_until(executor, lambda: probe.paths)
+    xyz = probe.last_path()
+    assert cell_of(pub.meta, xyz[-1, 0], xyz[-1, 1], 'p') == (44, 44)
