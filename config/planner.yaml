@@ -25,3 +25,4 @@ planner:
     replan_debounce: 0.05        # s
     warm_start: false
     use_default_scenario: false
+    latched_poses: true          # false: volatile start/goal/uhps subscriptions (RViz goal tools)
