@@ -46,6 +46,7 @@ class PlannerSettings:
     replan_debounce: float
     warm_start: bool
     use_default_scenario: bool
+    latched_poses: bool
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'PlannerSettings':

@@ -1,0 +1,67 @@
+"""BPAIMA (the code's MPAIMA, spec §6.9): three DE strategies chosen by AIMA's schedule.
+
+Per clone ``u ~ U(0, 1)``: ``u < p1(g)`` → clone/2/bin (CR 0.9, F 0.7; the paper's DE1),
+``u < p1 + p3(stage)`` → clone/1/bin (CR 0.1, F 0.5; DE3), otherwise clone/1/bin (CR 0.5,
+F 0.5; DE2). ``p1`` decays with the generation, ``p3`` grows with the number of consecutive
+stagnating generations (mean of the last five replacement rates < 0.1).
+
+Draw order per generation: one uniform per clone (strategy), four distinct actives per clone
+(``draw_distinct``), the crossover uniforms (|C|, D), the forced genes (|C|), then the
+polynomial mutation's draws. All clones go through one batched crossover
+(:func:`~bpuav_planner.algorithms.kernels.de_rows`) with their strategy's CR and F.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from bpuav_planner.algorithms.immune import ImmuneAlgorithm, draw_distinct, replacement_rate
+from bpuav_planner.algorithms.kernels import de_rows
+from bpuav_planner.ops import polynomial_mutation
+
+# Strategies 0, 1, 2 = the paper's DE1 (rand/2), DE3, DE2; the paper's text gives F3 = 0.1, the
+# code and the paper's parameter list 0.5 (A9).
+_CR = np.array([0.9, 0.1, 0.5])
+_F = np.array([0.7, 0.5, 0.5])
+_PAIRS = np.array([2, 1, 1])
+
+
+def p1(generation: int, max_gen: float) -> float:
+    """Probability of the rand/2 strategy at generation g (AIMA's schedule, §6.9)."""
+    return 0.9 / (1.0 + np.exp(20.0 * (generation / max_gen - 0.3)))
+
+
+def p3(stage: int, max_gen: float) -> float:
+    """Probability of the small-CR strategy after ``stage`` stagnating generations (§6.9)."""
+    return 0.9 / (1.0 + np.exp(-20.0 * (stage / max_gen - 0.25)))
+
+
+class Bpaima(ImmuneAlgorithm):
+    """MPAIMA with its adaptive strategy schedule and replacement-rate stagnation counter."""
+
+    def start(self, X: np.ndarray, F: np.ndarray) -> None:
+        """Initial update; MaxGen = budget / initial evaluations, not an integer (A8)."""
+        self.max_gen = self.ctx.budget / self.ctx.evaluations
+        self.generation, self.stage, self.rp_history = 0, 0, []
+        super().start(X, F)
+
+    def vary(self, sources: np.ndarray, n_active: int) -> np.ndarray:
+        """DE offspring of every clone by the strategy its uniform draw picks, then PM (§6.9)."""
+        ctx, s = self.ctx, self.ctx.settings
+        m, D = sources.size, ctx.lower.size
+        u = ctx.rng.random(m)
+        prob1 = p1(self.generation, self.max_gen)
+        strategy = np.where(u < prob1, 0, np.where(u < prob1 + p3(self.stage, self.max_gen), 1, 2))
+        # rand/1 rows use the first two of the four distinct indices: the same law as randperm(|A|, 2).
+        idx = draw_distinct(ctx.rng, self.F[:n_active], m, 4, s.retry_cap)
+        u_site = ctx.rng.random((m, D))
+        forced = ctx.rng.integers(0, D, size=m)
+        Y = de_rows(self.X, sources, idx, _CR[strategy], _F[strategy], _PAIRS[strategy], u_site, forced)
+        return polynomial_mutation(ctx.rng, Y, ctx.lower, ctx.upper, s.eta_m)
+
+    def _update(self, X: np.ndarray, F: np.ndarray, n_old: int) -> tuple:
+        """Update (LevelSort2 in the reference), then rp, stage and the generation counter (§6.9)."""
+        unique, selected = super()._update(X, F, n_old)
+        self.rp_history.append(replacement_rate(unique, selected, n_old, self.ctx.settings.replacement_rate))
+        self.generation += 1
+        self.stage = self.stage + 1 if np.mean(self.rp_history[-5:]) < 0.1 else 0
+        return unique, selected

@@ -1,0 +1,128 @@
+"""Fused per-generation selection kernels: sort, crowding and truncation in one numba call.
+
+They chain the ops layer's own kernels (the same ones behind ``nd_sort``, ``party_ranks``,
+``mpnds``, ``mpnds2_from_ranks``, ``level_sort2``, ``crowding_distance``, ``unique_rows_first``)
+so the results are those of the public functions, and only the Python overhead of a dozen
+wrapper calls per generation is saved. :func:`environmental_selection` is §6.1,
+:func:`dominant_update` §6.5; test/algorithms checks both against the step-by-step versions in
+:mod:`bpuav_planner.algorithms.selection` and :mod:`bpuav_planner.algorithms.immune`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from bpuav_planner._jit import jit
+from bpuav_planner.ops import CROWDING_VARIANTS, UNRANKED
+from bpuav_planner.ops.crowding import _crowding_kernel
+from bpuav_planner.ops.multiparty import _level_sort2_kernel, _mpnds_kernel
+from bpuav_planner.ops.sorting import _nd_sort_kernel
+from bpuav_planner.ops.uniq import _lex_argsort, _unique_from_order
+
+RANKINGS = ('nd', 'mpnds', 'mpnds2', 'levelsort2')
+
+
+@jit
+def _party_ranks(F, cols, starts):
+    n = F.shape[0]
+    K = starts.shape[0] - 1
+    R = np.empty((n, K), dtype=np.int64)
+    for k in range(K):
+        sub = np.empty((n, starts[k + 1] - starts[k]), dtype=np.float64)
+        for i in range(n):
+            for t in range(starts[k], starts[k + 1]):
+                sub[i, t - starts[k]] = F[i, cols[t]]
+        R[:, k] = _nd_sort_kernel(sub, n, UNRANKED)[0]
+    return R
+
+
+@jit
+def _rank(F, cols, starts, ranking, target):
+    if ranking == 0:
+        return _nd_sort_kernel(F, target, UNRANKED)
+    R = _party_ranks(F, cols, starts)
+    if ranking == 1:
+        return _mpnds_kernel(R, target, UNRANKED)
+    if ranking == 2:
+        return _nd_sort_kernel(R.astype(np.float64), target, UNRANKED)
+    return _level_sort2_kernel(R, target, UNRANKED)
+
+
+@jit
+def _truncate(F, front, last, n, crowding):
+    """Keep fronts < last, fill from the last front by crowding descending, stable, NaN first."""
+    cd = _crowding_kernel(F, front, crowding, UNRANKED)
+    size = F.shape[0]
+    keep = np.zeros(size, dtype=np.bool_)
+    kept = 0
+    for i in range(size):
+        if front[i] < last:
+            keep[i] = True
+            kept += 1
+    members = np.flatnonzero(front == last)
+    keys = np.empty((members.shape[0], 2), dtype=np.float64)
+    for t in range(members.shape[0]):
+        c = cd[members[t]]
+        keys[t, 0] = 0.0 if c != c else 1.0
+        keys[t, 1] = 0.0 if c != c else -c
+    order = _lex_argsort(keys)
+    for t in range(min(n - kept, members.shape[0])):
+        keep[members[order[t]]] = True
+    return keep, cd
+
+
+@jit
+def _environmental_kernel(F, cols, starts, ranking, n, crowding):
+    front, last = _rank(F, cols, starts, ranking, min(n, F.shape[0]))
+    keep, cd = _truncate(F, front, last, n, crowding)
+    return keep, front, cd
+
+
+@jit
+def _dominant_kernel(F, cols, starts, ranking, n, crowding):
+    order = _lex_argsort(F)
+    unique, _ = _unique_from_order(F, order)
+    Fu = np.empty((unique.shape[0], F.shape[1]), dtype=np.float64)
+    for u in range(unique.shape[0]):
+        Fu[u] = F[unique[u]]
+    front, last = _rank(Fu, cols, starts, ranking, min(n, unique.shape[0]))
+    selected, cd = _truncate(Fu, front, last, min(n, unique.shape[0]), crowding)
+    kept = np.flatnonzero(selected)
+    keys = np.empty((kept.shape[0], 2), dtype=np.float64)
+    for t in range(kept.shape[0]):
+        keys[t, 0] = front[kept[t]]
+        keys[t, 1] = -cd[kept[t]]
+    # sortrows([front, -cd]): stable, NaN last.
+    ordered = kept[_lex_argsort(keys)]
+    idx = np.empty(ordered.shape[0], dtype=np.int64)
+    fr = np.empty(ordered.shape[0], dtype=np.int64)
+    for t in range(ordered.shape[0]):
+        idx[t] = unique[ordered[t]]
+        fr[t] = front[ordered[t]]
+    return idx, fr, unique, selected
+
+
+def _columns(party_columns: tuple) -> tuple:
+    cols = np.array([c for group in party_columns for c in group], dtype=np.int64)
+    starts = np.cumsum([0] + [len(g) for g in party_columns]).astype(np.int64)
+    return cols, starts
+
+
+def environmental_selection(F: np.ndarray, party_columns: tuple, ranking: str, n: int, crowding: str) -> tuple:
+    """§6.1 in one call: (keep mask, front, crowding distance) of the rows of F.
+
+    ``ranking`` 'nd' | 'mpnds' | 'mpnds2' with nSort = n; crowding over all objectives per front.
+    """
+    cols, starts = _columns(party_columns)
+    return _environmental_kernel(np.ascontiguousarray(F, dtype=np.float64), cols, starts,
+                                 RANKINGS.index(ranking), int(n), CROWDING_VARIANTS.index(crowding))
+
+
+def dominant_update(F: np.ndarray, party_columns: tuple, ranking: str, n: int, crowding: str) -> tuple:
+    """§6.5 in one call: (population indices in final order, their fronts, unique rows, selection).
+
+    ``ranking`` 'mpnds2' (MPNNIA) or 'levelsort2' (MPAIMA); see
+    :func:`bpuav_planner.algorithms.immune.update_dominant` for the step-by-step version.
+    """
+    cols, starts = _columns(party_columns)
+    return _dominant_kernel(np.ascontiguousarray(F, dtype=np.float64), cols, starts,
+                            RANKINGS.index(ranking), int(n), CROWDING_VARIANTS.index(crowding))

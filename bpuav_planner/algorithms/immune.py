@@ -1,0 +1,146 @@
+"""What BPNNIA, BPHEIA and BPAIMA share: the dominant-population update (§6.5), cloning (§6.6),
+partner draws with a retry cap (F6) and the activate → clone → vary → update loop (§6.7).
+
+Variation is batched: the reference evaluates each clone's offspring immediately, but no later
+draw depends on those objective values (partners and difference vectors come from the
+activated antibodies of the *previous* update), so generating all offspring of a generation
+first and evaluating them as one batch gives the same distribution of runs.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from bpuav_planner.algorithms.context import Context
+from bpuav_planner.algorithms.fused import dominant_update
+from bpuav_planner.algorithms.kernels import distinct_indices
+from bpuav_planner.ops import crowding_distance
+
+
+def update_dominant(F: np.ndarray, n: int, party_columns: tuple, ranking: str, crowding: str) -> tuple:
+    """Dominant-population update of spec §6.5 (MPNNIA version for 'mpnds2', MPAIMA for 'levelsort2').
+
+    1. de-duplicate by objective rows, first occurrence kept, survivors in lexicographic order;
+    2. per-party full layers, then MPNDS2 or LevelSort2 with nSort = min(n, unique rows);
+    3. keep lower fronts, fill the last by crowding (all objectives) descending, stable;
+    4. order the kept rows by (front, −crowding), stable, NaN last.
+
+    Returns (indices into F of the new population in its final order, their fronts, the indices of
+    the de-duplicated rows in lexicographic order, the boolean selection over those rows). One
+    fused kernel (:func:`bpuav_planner.algorithms.fused.dominant_update`) does all four steps.
+    """
+    return dominant_update(F, party_columns, ranking, n, crowding)
+
+
+def replacement_rate(unique: np.ndarray, selected: np.ndarray, n_old: int, mode: str) -> float:
+    """BPAIMA's rp (§6.9): 'positional' as implemented, 'intended' = share of old individuals replaced (A7)."""
+    if mode == 'positional':
+        survived = np.count_nonzero(selected[:min(n_old, selected.size)])
+    else:
+        survived = np.count_nonzero(selected & (unique < n_old))
+    return 1.0 - survived / n_old
+
+
+def clone_counts(F: np.ndarray, front: np.ndarray, n_clones: int, ctx: Context) -> np.ndarray:
+    """Clones per clone source (§6.6): crowding (+ convergence p_i), inf handling, ceil or floor."""
+    s = ctx.settings
+    order = np.lexsort(F.T[::-1])
+    pos = np.empty_like(order)
+    pos[order] = np.arange(order.size)
+    if s.clone_crowding == 'positional':
+        # MPNNIA's Cloning.m: sorted rows labelled with the fronts in D-order (A3, reproduced).
+        cd = crowding_distance(F[order], front, s.crowding)[pos]
+    elif s.clone_crowding == 'true_front':
+        cd = crowding_distance(F[order], front[order], s.crowding)[pos]
+    else:
+        cd = crowding_distance(F[order], np.ones_like(front), s.crowding)[pos]
+    # NaN (constant objective in the 'aima' variant) would make every count NaN in the reference.
+    cd = np.where(np.isnan(cd), 0.0, cd)
+    finite = np.isfinite(cd)
+    if not finite.any():
+        cd = np.ones_like(cd)
+    else:
+        cd = np.where(finite, cd, 2.0 * cd[finite].max())
+    weight = cd + (front.max() - front) if s.clone_convergence else cd
+    total = weight.sum()
+    if not total > 0.0:
+        # All-zero weights would divide 0/0 in the reference; clone every source equally instead.
+        weight, total = np.ones_like(weight), float(weight.size)
+    share = n_clones * weight / total
+    counts = np.ceil(share) if s.clone_rounding == 'ceil' else np.floor(share)
+    return counts.astype(np.int64)
+
+
+def draw_partners(rng: np.random.Generator, F_clones: np.ndarray, F_active: np.ndarray, cap: int) -> np.ndarray:
+    """One partner per clone among the activated antibodies, redrawn while its objectives equal the clone's.
+
+    Draw order: one vector of |C| indices, then one vector per redraw round for the clones still
+    equal (in clone order); after ``cap`` rounds the draw is accepted (F6).
+    """
+    part = rng.integers(0, F_active.shape[0], size=F_clones.shape[0])
+    for _ in range(cap):
+        same = np.flatnonzero((F_clones == F_active[part]).all(axis=1))
+        if same.size == 0:
+            break
+        part[same] = rng.integers(0, F_active.shape[0], size=same.size)
+    return part
+
+
+def draw_distinct(rng: np.random.Generator, F_active: np.ndarray, m: int, k: int, cap: int) -> np.ndarray:
+    """m rows of k distinct active indices (``randperm(|A|, k)``), redrawn while A[r0], A[r1] share objectives.
+
+    Draw order: one (m, k) block of uniforms (:func:`distinct_indices`), then one block for the
+    rows still equal per redraw round, up to ``cap`` rounds (F6). With fewer than k actives the
+    surplus columns are drawn with replacement (only a degenerate population has so few).
+    """
+    idx = _distinct_rows(rng, F_active.shape[0], m, k)
+    for _ in range(cap):
+        same = np.flatnonzero((F_active[idx[:, 0]] == F_active[idx[:, 1]]).all(axis=1))
+        if same.size == 0:
+            break
+        idx[same] = _distinct_rows(rng, F_active.shape[0], same.size, k)
+    return idx
+
+
+def _distinct_rows(rng: np.random.Generator, n: int, m: int, k: int) -> np.ndarray:
+    kk = min(k, n)
+    idx = np.empty((m, k), dtype=np.int64)
+    idx[:, :kk] = distinct_indices(rng.random((m, kk)), n)
+    if kk < k:
+        idx[:, kk:] = rng.integers(0, n, size=(m, k - kk))
+    return idx
+
+
+class ImmuneAlgorithm(ABC):
+    """Activate → clone → vary → update (§6.7); subclasses provide :meth:`vary`."""
+
+    def __init__(self, ctx: Context) -> None:
+        self.ctx = ctx
+
+    def start(self, X: np.ndarray, F: np.ndarray) -> None:
+        """Initial dominant-population update of the evaluated initial population."""
+        self._update(X, F, X.shape[0])
+
+    def step(self) -> None:
+        """One generation: clone the first nCin, vary against the first nA, evaluate, update."""
+        ctx, s = self.ctx, self.ctx.settings
+        n_active = min(int(s.n_active), self.X.shape[0])
+        n_sources = min(int(s.n_clone_sources), self.X.shape[0])
+        counts = clone_counts(self.F[:n_sources], self.front[:n_sources], ctx.n_clones, ctx)
+        sources = np.repeat(np.arange(n_sources), counts)
+        offspring = self.vary(sources, n_active)
+        Xo, Fo = ctx.evaluate(offspring)
+        self._update(np.vstack((self.X, Xo)), np.vstack((self.F, Fo)), self.X.shape[0])
+
+    @abstractmethod
+    def vary(self, sources: np.ndarray, n_active: int) -> np.ndarray:
+        """Offspring decision vectors of the clones of ``sources`` (rows of the population)."""
+
+    def _update(self, X: np.ndarray, F: np.ndarray, n_old: int) -> tuple:
+        """Replace the population by the update of X ++ (§6.5); returns (unique rows, selection)."""
+        s = self.ctx.settings
+        idx, self.front, unique, selected = update_dominant(
+            F, self.ctx.pop_size, self.ctx.party_columns, s.ranking, s.crowding)
+        self.X, self.F = X[idx], F[idx]
+        return unique, selected

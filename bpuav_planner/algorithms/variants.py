@@ -1,0 +1,113 @@
+"""The settings each algorithm runs with: the authors' code (``reference``) and the paper (``paper``).
+
+One :class:`Settings` record per (algorithm, variant); the algorithms read only these fields, so
+the two variants differ exactly where spec §9.3-9.4 lists a code-vs-paper difference (R and P
+columns). ``optimize(..., **overrides)`` replaces single fields, e.g. ``n_active=20``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+ALGORITHMS = ('nsga2', 'optmpnds', 'optmpnds2', 'bpnnia', 'bpheia', 'bpaima')
+VARIANTS = ('reference', 'paper')
+LABELS = {'nsga2': 'NSGA-II', 'optmpnds': 'OptMPNDS', 'optmpnds2': 'OptMPNDS2',
+          'bpnnia': 'BPNNIA', 'bpheia': 'BPHEIA', 'bpaima': 'BPAIMA'}
+
+
+class AlgorithmError(ValueError):
+    """Invalid optimiser request; the message names the field and the reason."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Every switch of the six algorithms (defaults: the reference code)."""
+
+    ranking: str = 'mpnds2'
+    """Environmental-selection sort: 'nd' (all objectives), 'mpnds', 'mpnds2', 'levelsort2' (§5.3, §5.7)."""
+    crowding: str = 'nan'
+    """Crowding-distance variant of the ops layer: 'nan', 'eps64', 'aima' or 'zero' (§5.4, F3)."""
+    sbx_form: str = 'reference'
+    """GA.m SBX exponent of the NSGA-II family: 'reference' −2/(η+1) or 'standard' −1/(η+1) (F1)."""
+    eta_c: float = 20.0
+    eta_m: float = 20.0
+    n_active: int = 50
+    """nA, activated antibodies = partners / difference vectors (A1)."""
+    n_clone_sources: int = 50
+    """nCin, antibodies that are cloned (A1)."""
+    n_clones: int | None = None
+    """nC, the clone budget; None = the population size (A1)."""
+    clone_crowding: str = 'positional'
+    """Crowding used for clone counts: 'positional' (MPNNIA bug, A3), 'true_front', 'activated_set' (MPAIMA)."""
+    clone_convergence: bool = False
+    """Add the convergence indicator p_i = max front − front_i to the crowding weight (A2)."""
+    clone_rounding: str = 'ceil'
+    """'ceil' or 'floor' of nC·w_i/Σw (A2, A4)."""
+    de_probability: float = 0.0
+    """BPHEIA: probability that a clone is varied by DE instead of SBX (A5)."""
+    de_cr: float = 0.5
+    de_f: float = 0.5
+    replacement_rate: str = 'positional'
+    """BPAIMA rp: 'positional' (as implemented, §6.9) or 'intended' (A7)."""
+    retry_cap: int = 1000
+    """Partner redraws before a draw is accepted anyway (F6)."""
+
+
+_NSGA_R = Settings(crowding='nan', sbx_form='reference')
+_NSGA_P = Settings(crowding='zero', sbx_form='standard')
+_NNIA_R = Settings(ranking='mpnds2', crowding='eps64', clone_crowding='positional',
+                   clone_convergence=False, clone_rounding='ceil')
+_NNIA_P = Settings(ranking='mpnds2', crowding='zero', n_active=20, n_clone_sources=20,
+                   clone_crowding='true_front', clone_convergence=True, clone_rounding='ceil')
+_AIMA_R = Settings(ranking='levelsort2', crowding='aima', clone_crowding='activated_set',
+                   clone_convergence=True, clone_rounding='floor', replacement_rate='positional')
+_AIMA_P = Settings(ranking='mpnds2', crowding='zero', n_active=20, n_clone_sources=20,
+                   clone_crowding='activated_set', clone_convergence=True, clone_rounding='ceil',
+                   replacement_rate='intended')
+
+VARIANT_TABLE = {
+    ('nsga2', 'reference'): replace(_NSGA_R, ranking='nd'),
+    ('nsga2', 'paper'): replace(_NSGA_P, ranking='nd'),
+    ('optmpnds', 'reference'): replace(_NSGA_R, ranking='mpnds'),
+    ('optmpnds', 'paper'): replace(_NSGA_P, ranking='mpnds'),
+    ('optmpnds2', 'reference'): replace(_NSGA_R, ranking='mpnds2'),
+    ('optmpnds2', 'paper'): replace(_NSGA_P, ranking='mpnds2'),
+    ('bpnnia', 'reference'): _NNIA_R,
+    ('bpnnia', 'paper'): _NNIA_P,
+    ('bpheia', 'reference'): _NNIA_R,
+    # de_probability = 0.5 is an ASSUMPTION: the paper says "with a certain probability" (A5).
+    ('bpheia', 'paper'): replace(_NNIA_P, de_probability=0.5),
+    ('bpaima', 'reference'): _AIMA_R,
+    ('bpaima', 'paper'): _AIMA_P,
+}
+
+_CHOICES = {
+    'ranking': ('nd', 'mpnds', 'mpnds2', 'levelsort2'),
+    'crowding': ('nan', 'eps64', 'aima', 'zero'),
+    'sbx_form': ('reference', 'standard'),
+    'clone_crowding': ('positional', 'true_front', 'activated_set'),
+    'clone_rounding': ('ceil', 'floor'),
+    'replacement_rate': ('positional', 'intended'),
+}
+
+
+def settings_for(algorithm: str, variant: str, **overrides) -> Settings:
+    """The :class:`Settings` of ``algorithm`` in ``variant`` (spec §9.4 R/P columns), with overrides."""
+    if algorithm not in ALGORITHMS:
+        raise AlgorithmError(f'algorithm: unknown {algorithm!r}, expected one of {", ".join(ALGORITHMS)}')
+    if variant not in VARIANTS:
+        raise AlgorithmError(f'variant: unknown {variant!r}, expected one of {", ".join(VARIANTS)}')
+    names = {f.name for f in fields(Settings)}
+    for key, value in overrides.items():
+        if key not in names:
+            raise AlgorithmError(f'{key}: not a setting of the algorithms')
+        if key in _CHOICES and value not in _CHOICES[key]:
+            raise AlgorithmError(f'{key}: {value!r} is not one of {", ".join(_CHOICES[key])}')
+    settings = replace(VARIANT_TABLE[(algorithm, variant)], **overrides)
+    for key in ('n_active', 'n_clone_sources', 'retry_cap'):
+        if int(getattr(settings, key)) < 1:
+            raise AlgorithmError(f'{key}: must be >= 1, got {getattr(settings, key)!r}')
+    if settings.n_clones is not None and int(settings.n_clones) < 1:
+        raise AlgorithmError(f'n_clones: must be >= 1, got {settings.n_clones!r}')
+    if not 0.0 <= settings.de_probability <= 1.0:
+        raise AlgorithmError(f'de_probability: must lie in [0, 1], got {settings.de_probability!r}')
+    return settings

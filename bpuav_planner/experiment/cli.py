@@ -1,0 +1,59 @@
+"""``bpuav-experiment``: run the paper's experiment, then write Table 2 and the figures."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from bpuav_planner.algorithms import ALGORITHMS
+from bpuav_planner.experiment.runner import PRESETS, ExperimentError, load_runs, make_preset, run_experiment
+from bpuav_planner.experiment.table import report
+
+
+def _list(text: str) -> list:
+    return [t for t in text.replace(',', ' ').split() if t]
+
+
+def parser() -> argparse.ArgumentParser:
+    """Command-line options of ``bpuav-experiment``."""
+    p = argparse.ArgumentParser(prog='bpuav-experiment', description=__doc__)
+    p.add_argument('--preset', choices=sorted(PRESETS), default='paper',
+                   help="'paper': paper scenario and variants, 80000 evaluations, 30 runs; "
+                        "'test': the code's test.m, 40000 evaluations, seeds 10..30")
+    p.add_argument('--cases', type=_list, default=None, help='e.g. 1,2,3 (default all six)')
+    p.add_argument('--algorithms', type=_list, default=None,
+                   help=f'comma list out of {",".join(ALGORITHMS)} (default all)')
+    p.add_argument('--runs', type=int, default=None, help="first N seeds of the preset")
+    p.add_argument('--evaluations', type=int, default=None, help="evaluation budget per run")
+    p.add_argument('--workers', type=int, default=None, help='worker processes (default: all cores)')
+    p.add_argument('--out', type=Path, default=None, help='output directory (default results/<preset>)')
+    p.add_argument('--resume', action='store_true', help='continue an existing results file, skipping done runs')
+    p.add_argument('--no-figures', action='store_true', help='only the table')
+    p.add_argument('--figure-seed', type=int, default=None, help="seed of the figure runs (default the first)")
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    return p
+
+
+def main(argv=None) -> int:
+    """Entry point: runs → ``runs.jsonl``, ``table2.md``, ``figures/*.png`` under ``--out``."""
+    args = parser().parse_args(argv)
+    try:
+        preset = make_preset(args.preset, args.cases, args.algorithms, args.runs, args.evaluations)
+        out = args.out or Path('results') / preset.name
+        path = run_experiment(out, preset, workers=args.workers, resume=args.resume, progress=not args.quiet)
+    except ExperimentError as exc:
+        print(f'bpuav-experiment: {exc}', file=sys.stderr)
+        return 2
+    table = report([r for r in load_runs(path) if r['variant'] == preset.variant
+                    and r['evaluations'] == preset.evaluations and r['scenario'] == preset.scenario])
+    (out / 'table2.md').write_text(table)
+    print(table)
+    if not args.no_figures:
+        from bpuav_planner.experiment.figures import make_figures
+        for fig in make_figures(preset, out / 'figures', args.figure_seed):
+            print(f'wrote {fig}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

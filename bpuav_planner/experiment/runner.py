@@ -1,0 +1,182 @@
+"""The paper's experiment: cases × algorithms × runs, one JSON line per finished run (spec §7.5, §9.5).
+
+Every finished run is appended to ``runs.jsonl`` and flushed at once, so an interrupted
+experiment resumes where it stopped: runs whose (case, algorithm, variant, seed, budget) line
+exists are skipped. Runs are spread over worker processes; the parent alone writes the file.
+"""
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from bpuav_planner.algorithms import ALGORITHMS, optimize
+
+RESULTS_FILE = 'runs.jsonl'
+
+
+class ExperimentError(ValueError):
+    """Invalid experiment request; the message names the field and the reason."""
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One experiment protocol: scenario preset, algorithm variant, budget, seeds (spec §7.5, M4-M7)."""
+
+    name: str
+    scenario: str
+    variant: str
+    evaluations: int
+    seeds: tuple
+    cases: tuple = (1, 2, 3, 4, 5, 6)
+    algorithms: tuple = ALGORITHMS
+    pop_size: int = 105
+
+
+PRESETS = {
+    # test.m: the code's scenario and algorithms, 40000 evaluations, seeds 10..30 (21 runs).
+    'test': Preset('test', 'test', 'reference', 40000, tuple(range(10, 31))),
+    # The paper: its scenario and algorithm description, 80000 evaluations, 30 runs (seeds 1..30).
+    'paper': Preset('paper', 'paper', 'paper', 80000, tuple(range(1, 31))),
+}
+
+
+def make_preset(name: str = 'paper', cases=None, algorithms=None, runs: int | None = None,
+                evaluations: int | None = None) -> Preset:
+    """A preset of :data:`PRESETS`, narrowed to some cases/algorithms, the first ``runs`` seeds, a budget."""
+    if name not in PRESETS:
+        raise ExperimentError(f'preset: unknown {name!r}, expected one of {", ".join(PRESETS)}')
+    p = PRESETS[name]
+    if cases is not None:
+        cases = tuple(int(c) for c in cases)
+        if not cases or any(c not in (1, 2, 3, 4, 5, 6) for c in cases):
+            raise ExperimentError(f'cases: expected a non-empty subset of 1..6, got {cases}')
+        p = replace(p, cases=cases)
+    if algorithms is not None:
+        algorithms = tuple(algorithms)
+        if not algorithms or any(a not in ALGORITHMS for a in algorithms):
+            raise ExperimentError(f'algorithms: expected a non-empty subset of {", ".join(ALGORITHMS)}')
+        p = replace(p, algorithms=algorithms)
+    if runs is not None:
+        if not 1 <= int(runs) <= len(p.seeds):
+            raise ExperimentError(f'runs: expected 1..{len(p.seeds)} for preset {name}, got {runs!r}')
+        p = replace(p, seeds=p.seeds[:int(runs)])
+    if evaluations is not None:
+        if int(evaluations) < 1:
+            raise ExperimentError(f'evaluations: must be >= 1, got {evaluations!r}')
+        p = replace(p, evaluations=int(evaluations))
+    return p
+
+
+def tasks(preset: Preset) -> list:
+    """All runs of the preset, case by case, seed by seed, algorithm by algorithm."""
+    return [{'case': c, 'algorithm': a, 'seed': s, 'variant': preset.variant, 'evaluations': preset.evaluations,
+             'scenario': preset.scenario, 'pop_size': preset.pop_size}
+            for c in preset.cases for s in preset.seeds for a in preset.algorithms]
+
+
+def run_key(record: dict) -> tuple:
+    """Identity of a run in the results file."""
+    return (record['scenario'], record['case'], record['algorithm'], record['variant'], record['seed'],
+            record['evaluations'])
+
+
+def load_runs(path: Path) -> list:
+    """Records of a results file; an unfinished last line (interrupted write) is ignored."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    records = []
+    with path.open() as fh:
+        for line in fh:
+            try:
+                records.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue
+    return records
+
+
+_PROBLEMS: dict = {}
+
+
+def case_problem(scenario: str, case: int):
+    """``build_problem(load_preset(scenario), case=case)``, built once per process (spec §3.3 cases)."""
+    key = (scenario, case)
+    if key not in _PROBLEMS:
+        from bpuav_planner.model import build_problem, load_preset
+        _PROBLEMS[key] = build_problem(load_preset(scenario), case=case)
+    return _PROBLEMS[key]
+
+
+def run_one(task: dict) -> dict:
+    """Run one task and return its record: the common-Pareto objectives and how many are feasible."""
+    problem = case_problem(task['scenario'], task['case'])
+    t0 = time.perf_counter()
+    res = optimize(problem, task['algorithm'], evaluations=task['evaluations'], pop_size=task['pop_size'],
+                   seed=task['seed'], variant=task['variant'], record_history=False)
+    seconds = time.perf_counter() - t0
+    common_F = res.F[res.common]
+    feasible = None
+    if res.violation is not None:
+        feasible = int(np.count_nonzero(res.violation[res.common].sum(axis=1) == 0.0))
+    return {**task, 'spent': res.evaluations, 'seconds': seconds,
+            'party_columns': [list(c) for c in problem.party_columns],
+            'common_F': common_F.tolist(), 'n_common': int(common_F.shape[0]), 'n_feasible': feasible}
+
+
+def run_experiment(out_dir, preset: Preset, workers: int | None = None, resume: bool = False,
+                   progress: bool = True) -> Path:
+    """Run every missing task of ``preset`` into ``out_dir/runs.jsonl`` and return that path.
+
+    Without ``resume`` an existing non-empty results file is refused (nothing is overwritten).
+    ``workers`` defaults to all cores; 1 runs in this process.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / RESULTS_FILE
+    if path.exists() and path.stat().st_size > 0 and not resume:
+        raise ExperimentError(f'out: {path} exists; pass resume to continue it or choose another directory')
+    _drop_partial_line(path)
+    done = {run_key(r) for r in load_runs(path)}
+    todo = [t for t in tasks(preset) if run_key(t) not in done]
+    workers = (os.cpu_count() or 1) if workers is None else int(workers)
+    if workers < 1:
+        raise ExperimentError(f'workers: must be >= 1, got {workers!r}')
+    bar = _progress(len(todo), progress)
+    with path.open('a') as fh:
+        if workers == 1 or len(todo) <= 1:
+            results = map(run_one, todo)
+            _write_all(results, fh, bar)
+        else:
+            with multiprocessing.get_context('spawn').Pool(min(workers, len(todo))) as pool:
+                _write_all(pool.imap_unordered(run_one, todo), fh, bar)
+    bar.close()
+    return path
+
+
+def _drop_partial_line(path: Path) -> None:
+    """Cut an interrupted last write (no trailing newline) so new records start on their own line."""
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    if data and not data.endswith(b'\n'):
+        with path.open('r+b') as fh:
+            fh.truncate(data.rfind(b'\n') + 1)
+
+
+def _write_all(results, fh, bar) -> None:
+    """Append and flush every record as soon as it arrives."""
+    for record in results:
+        fh.write(json.dumps(record) + '\n')
+        fh.flush()
+        bar.update(1)
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+    return tqdm(total=total, desc='runs', unit='run', disable=not enabled, smoothing=0.05)

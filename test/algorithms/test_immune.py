@@ -1,0 +1,100 @@
+"""Immune building blocks: dominant update (§6.5), cloning (§6.6), rp (§6.9), redraw caps (F6)."""
+import numpy as np
+
+from bpuav_planner.algorithms import settings_for
+from bpuav_planner.algorithms.context import Context
+from bpuav_planner.algorithms.immune import (clone_counts, draw_distinct, draw_partners, replacement_rate,
+                                             update_dominant)
+from bpuav_planner.benchmarks import mpmop
+
+PC = ((0, 1), (2, 3))
+TABLE1 = np.array([[1, 3, 3, 1], [2, 2, 2, 2], [3, 1, 3, 3], [3, 3, 1, 3], [4, 4, 4, 4]], dtype=float)
+
+
+def _ctx(algorithm='bpnnia', variant='reference', **overrides):
+    return Context(mpmop('MPMOP1'), np.random.default_rng(0), settings_for(algorithm, variant, **overrides),
+                   105, 1000)
+
+
+def test_update_deduplicates_by_objectives_and_old_copy_wins():
+    """Duplicates by objective row are dropped, the earliest copy kept, survivors by (front, −cd)."""
+    F = np.vstack((TABLE1, TABLE1[[1, 4]]))
+    idx, front, unique, selected = update_dominant(F, 105, PC, 'mpnds2', 'eps64')
+    assert sorted(idx) == [0, 1, 2, 3, 4]
+    assert list(front) == sorted(front) and list(front) == [1, 1, 2, 2, 3]
+    np.testing.assert_array_equal(F[unique], np.unique(F, axis=0))
+    assert selected.all()
+
+
+def test_update_truncates_the_last_front_by_crowding():
+    rng = np.random.default_rng(3)
+    F = rng.random((60, 4))
+    idx, front, _, _ = update_dominant(F, 20, PC, 'mpnds2', 'zero')
+    assert idx.size == 20 and len(set(idx)) == 20
+    assert np.all(np.diff(front) >= 0)
+
+
+def test_levelsort2_and_mpnds2_differ_on_the_spec_example():
+    F = np.array([[7, 4, 3, 3], [0, 3, 5, 6], [4, 4, 2, 5], [7, 1, 6, 2], [2, 0, 6, 2], [1, 0, 7, 6],
+                  [0, 5, 4, 6], [6, 3, 0, 7], [6, 4, 4, 4], [7, 0, 0, 2], [5, 3, 7, 0], [4, 7, 3, 2]], float)
+    i2, f2, _, _ = update_dominant(F, 12, PC, 'mpnds2', 'eps64')
+    il, fl, _, _ = update_dominant(F, 12, PC, 'levelsort2', 'aima')
+    assert dict(zip(i2, f2))[4] == 1 and dict(zip(il, fl))[4] == 2   # §5.7.3 example, row 4
+
+
+def test_replacement_rate_positional_vs_intended():
+    """Positional rp reads the sorted positions; intended rp counts surviving old individuals (A7)."""
+    unique = np.array([3, 0, 2, 1])          # lexicographic order of 4 rows; rows 0, 1 are old
+    selected = np.array([True, False, True, False])
+    assert replacement_rate(unique, selected, 2, 'positional') == 0.5     # positions 0, 1: one kept
+    assert replacement_rate(unique, selected, 2, 'intended') == 1.0       # rows 0 and 1 both dropped
+
+
+def test_clone_counts_ceil_floor_and_convergence_bonus():
+    rng = np.random.default_rng(0)
+    F = rng.random((50, 4))
+    front = np.sort(rng.integers(1, 4, 50))
+    ceil = clone_counts(F, front, 105, _ctx('bpnnia'))
+    assert 105 <= ceil.sum() <= 155 and (ceil >= 0).all()
+    floor = clone_counts(F, front, 105, _ctx('bpaima'))
+    assert 56 <= floor.sum() <= 105
+    paper = clone_counts(F, front, 105, _ctx('bpaima', 'paper'))
+    assert 105 <= paper.sum() <= 155
+    # The convergence bonus gives front-1 sources more clones on average than the last front.
+    assert paper[front == 1].mean() > paper[front == front.max()].mean()
+
+
+def test_clone_counts_positional_bug_differs_from_true_fronts():
+    rng = np.random.default_rng(1)
+    F = rng.random((30, 4))
+    front = np.repeat([1, 2, 3], 10)
+    positional = clone_counts(F, front, 105, _ctx('bpnnia'))
+    true_front = clone_counts(F, front, 105, _ctx('bpnnia', clone_crowding='true_front'))
+    assert not np.array_equal(positional, true_front)
+
+
+def test_clone_counts_survive_all_zero_weights():
+    F = np.zeros((5, 4))
+    counts = clone_counts(F, np.ones(5, dtype=np.int64), 105, _ctx('bpnnia'))
+    assert counts.sum() >= 105
+
+
+def test_partner_redraw_is_capped_and_avoids_equal_objectives():
+    rng = np.random.default_rng(0)
+    Fa = rng.random((5, 4))
+    part = draw_partners(rng, Fa[[0, 1, 2] * 20], Fa, 1000)
+    assert not (part == np.array([0, 1, 2] * 20)).any()
+    same = np.zeros((3, 4))
+    assert draw_partners(rng, same[:1], same, 7).shape == (1,)       # terminates although always equal
+
+
+def test_draw_distinct_rows_are_distinct_and_uniform():
+    rng = np.random.default_rng(0)
+    idx = draw_distinct(rng, rng.random((8, 4)), 20000, 4, 1000)
+    assert all(len(set(r)) == 4 for r in idx[:2000])
+    counts = np.bincount(idx.ravel(), minlength=8) / idx.size
+    np.testing.assert_allclose(counts, 1 / 8, atol=0.01)
+    for j in range(4):
+        np.testing.assert_allclose(np.bincount(idx[:, j], minlength=8) / 20000, 1 / 8, atol=0.015)
+    tiny = draw_distinct(rng, rng.random((2, 4)), 10, 4, 5)
+    assert tiny.shape == (10, 4) and tiny.max() <= 1
