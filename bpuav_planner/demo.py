@@ -25,7 +25,7 @@ from bpuav_planner.nodes.parameters import SPEC_BY_NAME
 from bpuav_planner.nodes.planner_node import PlannerNode, spin_until
 from bpuav_planner.nodes.scenario_publisher import ScenarioPublisher
 from bpuav_planner.nodes.topics import ALTERNATIVES, LATCHED, OBJECTIVES, PATH, UHPS
-from bpuav_planner.planning.solve import alternatives_table
+from bpuav_planner.planning.solve import alternatives_table, track_table
 from msg_adapters.alternatives import decode_markers, decode_objectives
 from msg_adapters.path import decode_path
 from msg_adapters.poses import decode_pose_array
@@ -75,8 +75,7 @@ def _report(consumer: PlanConsumer, planner: PlannerNode, out) -> np.ndarray:
     st = planner.status
     print(f'compromise path: alternative {compromise} of {len(tracks)}, {len(xyz)} waypoints in frame '
           f'{consumer.path.header.frame_id!r} (x, y, z in m; heading in each pose):', file=out)
-    for p in xyz:
-        print(f'  {p[0]:9.1f} {p[1]:9.1f} {p[2]:7.1f}', file=out)
+    print(track_table(xyz), file=out)
     print(f'\ncommon-Pareto alternatives ({st.algorithm}, {st.evaluations} evaluations, optimisation '
           f'{st.elapsed_s:.3f} s, compromise rule {planner.settings.compromise_rule}; * = compromise):', file=out)
     print(alternatives_table(values, labels, compromise), file=out)

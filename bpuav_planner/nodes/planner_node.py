@@ -42,7 +42,7 @@ from bpuav_planner.nodes.scenario_publisher import scenario_messages, scenario_m
 from bpuav_planner.nodes.topics import (ALTERNATIVES, GET_PLAN, GOAL, LATCHED, LAYER_TOPICS, OBJECTIVES, PATH,
                                         RELIABLE_VOLATILE, SELECT, START, STATUS, UHPS)
 from bpuav_planner.planning.request import (PlannerSettings, base_scenario, build_problem_for, build_scenario)
-from bpuav_planner.planning.solve import Plan, PlanError, alternatives_table, reselect, solve
+from bpuav_planner.planning.solve import Plan, PlanError, alternatives_table, reselect, solve, track_table
 from msg_adapters.alternatives import decode_selection, encode_markers, encode_objectives
 from msg_adapters.diagnostics import PlannerStatus, encode_status
 from msg_adapters.errors import AdapterError, SelectionError
@@ -293,8 +293,7 @@ def print_plan(node: PlannerNode, out=None) -> None:
     xyz = model_to_map(node.plan_meta, plan.tracks[node.status.selected])
     print(f'compromise path (alternative {node.status.selected}, {len(xyz)} waypoints, '
           f'frame {node.plan_meta.frame_id!r}; x y z in m):', file=out)
-    for p in xyz:
-        print(f'  {p[0]:9.1f} {p[1]:9.1f} {p[2]:7.1f}', file=out)
+    print(track_table(xyz), file=out)
     print(f'{len(plan.tracks)} common-Pareto alternatives ({plan.algorithm}, {plan.evaluations} evaluations, '
           f'{plan.elapsed_s:.3f} s; * = compromise, rule {node.settings.compromise_rule}):', file=out)
     print(alternatives_table(plan.objectives, plan.labels, plan.compromise), file=out)

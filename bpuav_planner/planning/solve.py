@@ -83,6 +83,11 @@ def reselect(plan: Plan, rule: str) -> Plan:
     return dataclasses.replace(plan, compromise=select_compromise(plan.objectives, plan.party_columns, rule))
 
 
+def track_table(xyz: np.ndarray) -> str:
+    """One ``x y z`` line per waypoint (metres), as the demo and ``planner --once`` print a path."""
+    return '\n'.join(f'  {p[0]:9.1f} {p[1]:9.1f} {p[2]:7.1f}' for p in np.asarray(xyz))
+
+
 def alternatives_table(objectives: np.ndarray, labels: Sequence[str], compromise: int) -> str:
     """A text table of the alternatives (index, ``*`` on the compromise, one column per objective)."""
     head = '  #  ' + ''.join(f'{lab:>22}' for lab in labels)
