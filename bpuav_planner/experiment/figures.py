@@ -14,10 +14,14 @@ import matplotlib
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
 
 from bpuav_planner.algorithms import LABELS, optimize  # noqa: E402
 from bpuav_planner.experiment.runner import Preset, case_problem  # noqa: E402
+from bpuav_planner.experiment.table import INFEASIBLE  # noqa: E402
 from bpuav_planner.metrics import mean_hv  # noqa: E402
+from bpuav_planner.model import fatality_cost_map  # noqa: E402
 
 RISK_ALTITUDES = (30.0, 60.0, 90.0, 120.0)
 
@@ -33,21 +37,25 @@ def figure_runs(preset: Preset, seed: int | None = None) -> tuple:
 
 
 def plot_convergence(problems: dict, runs: dict, path: Path) -> Path:
-    """Fig. 5: meanHV of each generation's common set against the union of the final common sets."""
+    """Fig. 5: meanHV of each generation's common set against the union of the final common sets.
+
+    Penalised solutions are dropped from every set and from the union first (as in the table's
+    feasible-only rows): one ``cv·1e32`` value in the union would flatten every curve (spec M2).
+    """
     cases = sorted({c for c, _ in runs})
     fig, axes = _grid(len(cases))
     for ax, case in zip(axes, cases):
         algs = [a for c, a in runs if c == case]
-        ref = np.vstack([runs[(case, a)].F[runs[(case, a)].common] for a in algs])
+        ref = _unpenalised(np.vstack([runs[(case, a)].F[runs[(case, a)].common] for a in algs]))
         pc = problems[case].party_columns
         for a in algs:
             hist = runs[(case, a)].history
-            ax.plot([h.evaluations for h in hist], [mean_hv(h.common_F, ref, pc) for h in hist],
-                    label=LABELS[a], lw=1)
+            hv = [mean_hv(_unpenalised(h.common_F), ref, pc) if ref.size else 0.0 for h in hist]
+            ax.plot([h.evaluations for h in hist], hv, label=LABELS[a], lw=1)
         ax.set_title(f'Case {case}')
         ax.set_xlabel('evaluations')
         ax.set_ylabel('meanHV')
-    axes[0].legend(fontsize=7)
+    _figure_legend(fig, axes[0])
     return _save(fig, path)
 
 
@@ -55,18 +63,17 @@ def plot_final_populations(problems: dict, runs: dict, case: int, path: Path) ->
     """Figs. 6-7: final populations of NSGA-II and BPAIMA per party plane, common set highlighted."""
     algs = [a for a in ('nsga2', 'bpaima') if (case, a) in runs]
     fig, axes = plt.subplots(len(algs), 2, figsize=(9, 4 * len(algs)), squeeze=False, layout='constrained')
+    problem = problems[case]
     for row, a in zip(axes, algs):
         res = runs[(case, a)]
-        names = problems[case].objective_names
-        for k, (ax, cols) in enumerate(zip(row, problems[case].party_columns)):
+        feasible = _feasible(res)
+        common = res.common[feasible[res.common]]
+        for ax, cols, party in zip(row, problem.party_columns, problem.party_names):
             c0, c1 = cols[0], cols[1]
-            feasible = _feasible(res)
-            ax.scatter(res.F[feasible, c0], res.F[feasible, c1], s=10, c='0.6', label='population')
-            common = res.common[feasible[res.common]]
-            ax.scatter(res.F[common, c0], res.F[common, c1], s=14, c='tab:red', label='common Pareto')
-            ax.set_title(f'{LABELS[a]}, case {case}, party {k + 1}')
-            ax.set_xlabel(names[c0])
-            ax.set_ylabel(names[c1])
+            ax.scatter(res.F[feasible, c0], res.F[feasible, c1], s=10, c='0.6', label='final population')
+            ax.scatter(res.F[common, c0], res.F[common, c1], s=14, c='tab:red', label='common Pareto solutions')
+            ax.set_title(f'{LABELS[a]}, case {case}: {party} DM')
+            _label_axes(ax, problem.objective_names[c0], problem.objective_names[c1])
         row[0].legend(fontsize=7)
     return _save(fig, path)
 
@@ -76,16 +83,16 @@ def plot_common_sets(problems: dict, runs: dict, path: Path) -> Path:
     cases = sorted({c for c, _ in runs})
     fig, axes = plt.subplots(len(cases), 2, figsize=(9, 3.6 * len(cases)), squeeze=False, layout='constrained')
     for row, case in zip(axes, cases):
-        names = problems[case].objective_names
+        problem = problems[case]
         for a in [a for c, a in runs if c == case]:
             res = runs[(case, a)]
             idx = res.common[_feasible(res)[res.common]]
-            for k, (ax, cols) in enumerate(zip(row, problems[case].party_columns)):
+            for ax, cols in zip(row, problem.party_columns):
                 ax.scatter(res.F[idx, cols[0]], res.F[idx, cols[1]], s=9, label=LABELS[a])
-                ax.set_title(f'Case {case}, party {k + 1}')
-                ax.set_xlabel(names[cols[0]])
-                ax.set_ylabel(names[cols[1]])
-    axes[0][0].legend(fontsize=7)
+        for ax, cols, party in zip(row, problem.party_columns, problem.party_names):
+            ax.set_title(f'Case {case}: {party} DM')
+            _label_axes(ax, problem.objective_names[cols[0]], problem.objective_names[cols[1]])
+    _figure_legend(fig, axes[0][0])
     return _save(fig, path)
 
 
@@ -101,55 +108,43 @@ def best_compromise(res) -> int:
 
 
 def plot_best_path(scenario, problem, res, path: Path, title: str = '') -> Path:
-    """Fig. 3: buildings, roads (traffic), UHPs and the best compromise path of ``res``."""
+    """Fig. 3: buildings, roads (traffic), UHPs with their radius and the best compromise path of ``res``."""
     traj = problem.decode(res.X[best_compromise(res)])
-    fig, ax = plt.subplots(figsize=(7, 6), layout='constrained')
-    cell = scenario.cell_size
-    extent = (-cell / 2, (scenario.buildings.shape[0] - 0.5) * cell, -cell / 2,
-              (scenario.buildings.shape[1] - 0.5) * cell)
+    fig, ax = plt.subplots(figsize=(7.5, 6), layout='constrained')
+    extent = _extent(scenario)
     im = ax.imshow(scenario.buildings.T, origin='lower', extent=extent, cmap='Greys')
     fig.colorbar(im, ax=ax, label='building height (m)')
     ax.contour(scenario.traffic.T > 0, levels=[0.5], origin='lower', extent=extent, colors='tab:orange',
                linewidths=0.5)
     uhps = np.asarray(scenario.uhps)
-    ax.scatter(uhps[:, 0], uhps[:, 1], marker='*', s=150, c='tab:blue', label='UHP')
+    for x, y in uhps[:, :2]:
+        ax.add_patch(Circle((x, y), scenario.uhp_radius, fill=False, ls='--', lw=0.8, ec='tab:blue'))
+    ax.scatter(uhps[:, 0], uhps[:, 1], marker='*', s=150, c='tab:blue', zorder=4)
     sc = ax.scatter(traj.xyz[:, 0], traj.xyz[:, 1], c=traj.xyz[:, 2], cmap='viridis', s=16, zorder=3)
-    ax.plot(traj.xyz[:, 0], traj.xyz[:, 1], c='tab:red', lw=1, zorder=2, label='path')
-    fig.colorbar(sc, ax=ax, label='altitude (m)')
+    ax.plot(traj.xyz[:, 0], traj.xyz[:, 1], c='tab:red', lw=1, zorder=2)
+    fig.colorbar(sc, ax=ax, label='path altitude (m)')
     ax.set_title(title or 'best compromise path')
     ax.set_xlabel('x (m)')
     ax.set_ylabel('y (m)')
-    ax.legend(fontsize=7, loc='upper left')
+    handles = [Line2D([], [], c='tab:red', lw=1, label='path'),
+               Line2D([], [], c='tab:orange', lw=0.8, label='road edge'),
+               Line2D([], [], ls='', marker='*', ms=11, c='tab:blue', label='UHP'),
+               Line2D([], [], ls='--', lw=0.8, c='tab:blue', label=f'UHP radius {scenario.uhp_radius:.0f} m')]
+    ax.legend(handles=handles, fontsize=7, loc='upper left', framealpha=0.9)
     return _save(fig, path)
 
 
-def fatality_map(scenario, altitude: float) -> np.ndarray:
-    """Per-cell fatality cost at one altitude: pedestrian + vehicle terms of spec §3.2.
-
-    Uses the scenario's UAV parameters and switches the way the model's ``getV``/``getR_pf``/
-    ``getC_Risk`` do (impact energy in grams when the S9 switch says so).
-    """
-    u, sw = scenario.uav, scenario.switches
-    p1 = 2 * u.m * u.g / u.R_I / u.S_hit / u.rho_a
-    v2 = p1 * (1 - np.exp(-(altitude * u.R_I * u.S_hit * u.rho_a) / u.m))
-    mass = u.m if sw.impact_energy_in_grams else u.m / 1000
-    energy = mass * v2 / 2
-    r_pf = 1 / (1 + np.sqrt(u.alpha / u.beta) * (u.beta / energy) ** (1 / (4 * u.S_c)))
-    p_crash = u.crash_probability(sw)
-    return (p_crash * scenario.population * r_pf * u.S_hit) + (p_crash * scenario.traffic * u.R_vf * u.S_hit)
-
-
 def plot_risk_maps(scenario, path: Path) -> Path:
-    """Fig. 2: third-party fatality-risk maps at 30, 60, 90 and 120 m."""
-    fig, axes = plt.subplots(1, len(RISK_ALTITUDES), figsize=(4.2 * len(RISK_ALTITUDES), 3.8), layout='constrained')
-    maps = [fatality_map(scenario, h) for h in RISK_ALTITUDES]
+    """Fig. 2: third-party fatality-risk maps at 30, 60, 90 and 120 m (the model's ``fatality_cost_map``)."""
+    fig, axes = plt.subplots(1, len(RISK_ALTITUDES), figsize=(4.2 * len(RISK_ALTITUDES), 3.9), layout='constrained')
+    maps = [fatality_cost_map(scenario, h) for h in RISK_ALTITUDES]
     vmax = max(float(m.max()) for m in maps)
     for ax, h, m in zip(axes, RISK_ALTITUDES, maps):
-        im = ax.imshow(m.T, origin='lower', cmap='inferno', vmin=0.0, vmax=vmax)
-        ax.set_title(f'{h:.0f} m')
-        ax.set_xlabel('x cell')
-        ax.set_ylabel('y cell')
-    fig.colorbar(im, ax=list(axes), label='fatality cost per point')
+        im = ax.imshow(m.T, origin='lower', cmap='inferno', vmin=0.0, vmax=vmax, extent=_extent(scenario))
+        ax.set_title(f'altitude {h:.0f} m')
+        ax.set_xlabel('x (m)')
+        ax.set_ylabel('y (m)')
+    fig.colorbar(im, ax=list(axes), label='third-party fatality cost of a track point', shrink=0.9)
     return _save(fig, path)
 
 
@@ -170,6 +165,34 @@ def make_figures(preset: Preset, out_dir, seed: int | None = None) -> list:
                                 out / f'fig3_best_path_case{first}.png',
                                 f'{LABELS[shown]}, case {first}: best compromise path'))
     return paths
+
+
+_UNITS = {'length': 'm', 'length+height': 'm', 'height': 'm', 'distance': 'm'}
+
+
+def _label_axes(ax, x_name: str, y_name: str) -> None:
+    """Objective names with units; small objectives (fatal ~1e-4) in scientific notation, so ticks stay apart."""
+    for name, set_label in ((x_name, ax.set_xlabel), (y_name, ax.set_ylabel)):
+        unit = _UNITS.get(name)
+        set_label(f'{name} ({unit})' if unit else name)
+    ax.ticklabel_format(axis='both', style='sci', scilimits=(-2, 5), useMathText=True)
+
+
+def _extent(scenario) -> tuple:
+    """imshow extent of the (x, y) grid in metres, cell centres at i·cell_size."""
+    cell = scenario.cell_size
+    return (-cell / 2, (scenario.population.shape[0] - 0.5) * cell, -cell / 2,
+            (scenario.population.shape[1] - 0.5) * cell)
+
+
+def _figure_legend(fig, ax) -> None:
+    """One legend for all panels, above them (the algorithms are the same in every panel)."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc='outside upper center', ncol=len(labels), fontsize=8, markerscale=1.5)
+
+
+def _unpenalised(F: np.ndarray) -> np.ndarray:
+    return F[(F <= INFEASIBLE).all(axis=1)]
 
 
 def _grid(n: int):

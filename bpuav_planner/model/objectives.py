@@ -80,6 +80,21 @@ def risk_layers(scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
 
 
 @jit
+def _fatal_point(h, crash_pop, vehicle_risk, c):
+    """Fatality cost of one track point at altitude h > 0 (getV, getR_pf, getC_Risk; spec §3.2).
+
+    ``crash_pop`` and ``vehicle_risk`` are the point's cell of :func:`risk_layers`; shared by the
+    objective kernel and :func:`bpuav_planner.model.risk_maps.fatality_cost_map`.
+    """
+    v = math.sqrt(c[K_P1] * (1 - math.exp(-(h * c[K_RI] * c[K_SHIT] * c[K_RHOA]) / c[K_M])))
+    e_imp = c[K_MIMP] * v * v / 2
+    ratio = c[K_BETAJ] / e_imp
+    root = math.sqrt(ratio) if c[K_SQRT] != 0.0 else ratio ** c[K_EXP]
+    r_pf = 1 / (1 + c[K_SQAB] * root)
+    return crash_pop * r_pf * c[K_SHIT] + vehicle_risk
+
+
+@jit
 def _sequential_sum(a):
     """Left-to-right sum (MATLAB/Octave ``sum``; numpy's is pairwise)."""
     s = 0.0
@@ -166,12 +181,7 @@ def _evaluate_kernel(X, lower, upper, segments, walk_axis, walk_sign, cross_sign
             h = z[k]
             pop = population[ci[k], cj[k]]
             if need_fatal:
-                v = math.sqrt(c[K_P1] * (1 - math.exp(-(h * c[K_RI] * c[K_SHIT] * c[K_RHOA]) / c[K_M])))
-                e_imp = c[K_MIMP] * v * v / 2
-                ratio = c[K_BETAJ] / e_imp
-                root = math.sqrt(ratio) if c[K_SQRT] != 0.0 else ratio ** c[K_EXP]
-                r_pf = 1 / (1 + c[K_SQAB] * root)
-                fatal += crash_pop[ci[k], cj[k]] * r_pf * c[K_SHIT] + vehicle_risk[ci[k], cj[k]]
+                fatal += _fatal_point(h, crash_pop[ci[k], cj[k]], vehicle_risk[ci[k], cj[k]], c)
             if need_eco:
                 if h > c[K_EMU]:
                     eco += _rpd(h, c[K_MU], c[K_SIGMA], c[K_SQ2PI], c[K_2S2])

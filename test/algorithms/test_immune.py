@@ -79,6 +79,20 @@ def test_clone_counts_survive_all_zero_weights():
     assert counts.sum() >= 105
 
 
+def test_all_infeasible_population_is_a_chain_cloned_by_rank():
+    """Penalised rows are (c, c, c, c) (spec §4.2): MPNDS2 gives a chain of one-member fronts, every
+    crowding distance is inf (→ 1), so the paper's clone weight 1 + p_i is a linear ranking of the
+    nA = 20 best (10, 10, 9, 9, ..., 1, 1), while the code's nA = 50 clones every source 3 times."""
+    c = np.random.default_rng(2).permutation(210) * 1e30 + 1e30
+    idx, front, _, _ = update_dominant(np.repeat(c[:, None], 4, axis=1), 105, PC, 'mpnds2', 'zero')
+    F = np.repeat(c[idx, None], 4, axis=1)
+    np.testing.assert_array_equal(front, np.arange(1, 106))
+    np.testing.assert_array_equal(np.sort(c)[:105], F[:, 0])
+    paper = clone_counts(F[:20], front[:20], 105, _ctx('bpnnia', 'paper'))
+    np.testing.assert_array_equal(paper, np.repeat(np.arange(10, 0, -1), 2))
+    np.testing.assert_array_equal(clone_counts(F[:50], front[:50], 105, _ctx('bpnnia')), np.full(50, 3))
+
+
 def test_partner_redraw_is_capped_and_avoids_equal_objectives():
     rng = np.random.default_rng(0)
     Fa = rng.random((5, 4))

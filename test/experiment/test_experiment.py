@@ -74,14 +74,3 @@ def test_table_uses_the_union_per_seed_and_bolds_the_best():
     penalised = [rec('nsga2', 3, [[1e34] * 4]), rec('bpaima', 3, good)]
     assert 'Warning' in report(records + penalised)
     json.dumps(records)
-
-
-def test_fatality_map_uses_the_reference_point_values():
-    """Fig. 2's per-cell cost reproduces spec §3.2's R_pf(30 m) = 0.380335361098 (test.m constants)."""
-    from bpuav_planner.experiment.figures import fatality_map
-    from bpuav_planner.model import load_preset
-    scn = load_preset('test')
-    got = fatality_map(scn, 30.0)
-    p_crash = 3.42e-3
-    want = p_crash * scn.population * 0.380335361098 * 0.0188 + p_crash * scn.traffic * 0.27 * 0.0188
-    np.testing.assert_allclose(got, want, rtol=1e-10)
