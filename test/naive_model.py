@@ -123,7 +123,7 @@ def fuel(hbar, dz, u, sw, t):
 
 
 def terms(x, scn):
-    """Every per-point array, the 7 raw objectives and the 4 violations of one vector (spec §3-§4)."""
+    """Every per-point array, the 7 raw objectives and the 5 violations of one vector (spec §3-§4)."""
     u, sw = scn.uav, scn.switches
     cells, z, code = decode(x, scn)
     B = len(cells) - 1
@@ -181,7 +181,8 @@ def terms(x, scn):
     viol = [seq(max(a - scn.alpha_max, 0.0) for a in alpha),
             seq(max(abs(b) - scn.beta_max, 0.0) for b in beta),
             seq(max(abs(cross[k + 1] - cross[k]) - scn.y_step, 0) for k in range(B)),
-            seq(max(d - scn.uhp_radius, 0.0) for d in dist)]
+            seq(max(d - scn.uhp_radius, 0.0) for d in dist),
+            seq(max(scn.buildings[c] - scn.max_altitude, 0.0) for c in cells[:-1])]
     return {'cells': cells, 'z': z, 'code': code, 'trace_heightmin': [max(scn.buildings[c], scn.min_altitude)
                                                                      for c in cells[:-1]],
             'risk_die': risk_die, 'risk_money': risk_money, 'noise': noise, 'trace_len': seg_len,
@@ -197,7 +198,7 @@ def evaluate(X, scn, objective_names):
     F = np.empty((len(X), len(objective_names)))
     for r, x in enumerate(X):
         t = terms(x, scn)
-        cv = t['violation'][0] + t['violation'][1] + t['violation'][2] + t['violation'][3]
+        cv = t['violation'][0] + t['violation'][1] + t['violation'][2] + t['violation'][3] + t['violation'][4]
         for c, name in enumerate(objective_names):
             value = 0.0
             for part in name.split('+'):

@@ -15,7 +15,9 @@ from bpuav_planner.model.decoding import _decode_into
 from bpuav_planner.model.scenario import Scenario
 
 RAW_OBJECTIVES = ('length', 'height', 'fuel', 'distance', 'fatal', 'eco', 'noise')
-VIOLATIONS = ('cv_alpha', 'cv_beta', 'cv_s', 'cv_dist')
+# cv_ceiling (beyond the reference, 0 on its maps): metres by which buildings under the track
+# rise above max_altitude, so a city with towers above the ceiling treats them as no-fly cells.
+VIOLATIONS = ('cv_alpha', 'cv_beta', 'cv_s', 'cv_dist', 'cv_ceiling')
 PENALTY = 1e32              # spec §4.2: f + cv * 1e32
 
 RHO0 = 1.225                # sea-level air density (kg/m^3) of ``htorou``
@@ -177,9 +179,11 @@ def _evaluate_kernel(X, lower, upper, segments, walk_axis, walk_sign, cross_sign
         fatal = 0.0
         eco = 0.0
         noise = 0.0
+        cv_ceiling = 0.0
         for k in range(B):
             h = z[k]
             pop = population[ci[k], cj[k]]
+            cv_ceiling += max(buildings[ci[k], cj[k]] - c[K_MAXALT], 0.0)
             if need_fatal:
                 fatal += _fatal_point(h, crash_pop[ci[k], cj[k]], vehicle_risk[ci[k], cj[k]], c)
             if need_eco:
@@ -219,3 +223,4 @@ def _evaluate_kernel(X, lower, upper, segments, walk_axis, walk_sign, cross_sign
         viol[r, 1] = cv_beta
         viol[r, 2] = cv_s
         viol[r, 3] = cv_dist
+        viol[r, 4] = cv_ceiling

@@ -10,8 +10,8 @@ import numpy as np
 from bpuav_planner.model.cases import CASE_PARTY_NAMES, case_parties, parse_objective, parse_parties
 from bpuav_planner.model.decoding import Trajectory, decode_vector, turn_table
 from bpuav_planner.model.frame import walk_frame
-from bpuav_planner.model.objectives import (PENALTY, RAW_OBJECTIVES, _evaluate_kernel, kernel_constants,
-                                            risk_layers)
+from bpuav_planner.model.objectives import (PENALTY, RAW_OBJECTIVES, VIOLATIONS, _evaluate_kernel,
+                                            kernel_constants, risk_layers)
 from bpuav_planner.model.scenario import Scenario, ScenarioError
 
 
@@ -20,8 +20,9 @@ class Evaluation:
     """Everything one evaluation computes (spec §3-§4, recommendation C1).
 
     ``F`` penalised (n, M); ``objectives`` unpenalised (n, M); ``raw`` (n, 7) in
-    ``RAW_OBJECTIVES`` order; ``violation`` (n, 4) = (cv_alpha, cv_beta, cv_s,
-    cv_dist); ``cv`` (n,) = ((cv_alpha + cv_beta) + cv_s) + cv_dist; ``feasible`` = cv == 0.
+    ``RAW_OBJECTIVES`` order; ``violation`` (n, 5) = (cv_alpha, cv_beta, cv_s,
+    cv_dist, cv_ceiling) (``VIOLATIONS``); ``cv`` (n,) = (((cv_alpha + cv_beta) + cv_s) + cv_dist)
+    + cv_ceiling; ``feasible`` = cv == 0.
     """
 
     F: np.ndarray
@@ -92,7 +93,7 @@ class Problem:
         fr, (buildings, population, crash_pop, vehicle_risk, uhps) = self.frame, self._layers
         a, b = fr.walk_axis, fr.cross_axis
         raw = np.empty((X.shape[0], len(RAW_OBJECTIVES)))
-        viol = np.empty((X.shape[0], 4))
+        viol = np.empty((X.shape[0], len(VIOLATIONS)))
         _evaluate_kernel(X, self.lower, self.upper, fr.segments, a, fr.walk_sign, fr.cross_sign,
                          fr.cross_size, fr.start[a], fr.start[b], fr.goal[b], self._lo_turn,
                          self._hi_turn, self.scenario.y_step, buildings, population, crash_pop, vehicle_risk, uhps,
@@ -107,7 +108,8 @@ class Problem:
             for col in cols[1:]:
                 acc += raw[:, col]
             objectives[:, j] = acc
-        cv = ((viol[:, 0] + viol[:, 1]) + viol[:, 2]) + viol[:, 3]
+        # The reference's order; cv_ceiling is 0 on its maps, and x + 0.0 == x keeps the bits.
+        cv = (((viol[:, 0] + viol[:, 1]) + viol[:, 2]) + viol[:, 3]) + viol[:, 4]
         F = objectives + (cv * PENALTY)[:, None]
         return F, objectives, cv
 

@@ -223,10 +223,16 @@ class Scenario:
         if self.min_altitude < 0:
             raise ScenarioError('min_altitude', f'must be >= 0, got {self.min_altitude}')
         put('max_altitude', _finite('max_altitude', self.max_altitude))
-        floor = max(self.min_altitude, float(self.buildings.max()))
-        if self.max_altitude <= self.min_altitude or self.max_altitude < floor:
-            raise ScenarioError('max_altitude', f'{self.max_altitude} is below the highest flight floor '
-                                f'max(min_altitude, tallest building) = {floor}')
+        if self.max_altitude <= self.min_altitude:
+            raise ScenarioError('max_altitude', f'{self.max_altitude} m must exceed min_altitude '
+                                f'{self.min_altitude} m')
+        # Buildings above the ceiling are no-fly cells (violation cv_ceiling), but the path
+        # starts above the start cell and cannot avoid the cells of its two ends.
+        for name in ('start', 'goal'):
+            height = float(self.buildings[getattr(self, name)])
+            if height > self.max_altitude:
+                raise ScenarioError(name, f'cell {getattr(self, name)} holds a {height} m building, above '
+                                    f'max_altitude {self.max_altitude} m')
         put('alpha_max', _positive('alpha_max', self.alpha_max))
         if self.alpha_max > math.pi:
             raise ScenarioError('alpha_max', f'must be in (0, pi] rad, got {self.alpha_max}')

@@ -79,7 +79,7 @@ def test_penalty_and_feasibility(scn):
     X = np.random.default_rng(3).uniform(p.lower, p.upper, size=(30, p.n_var))
     ev = p.evaluate_full(X)
     v = ev.violation
-    np.testing.assert_array_equal(ev.cv, ((v[:, 0] + v[:, 1]) + v[:, 2]) + v[:, 3])
+    np.testing.assert_array_equal(ev.cv, (((v[:, 0] + v[:, 1]) + v[:, 2]) + v[:, 3]) + v[:, 4])
     np.testing.assert_array_equal(ev.F, ev.objectives + (ev.cv * 1e32)[:, None])
     np.testing.assert_array_equal(ev.feasible, ev.cv == 0)
     bad = ~ev.feasible

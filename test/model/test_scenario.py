@@ -20,6 +20,13 @@ def base():
     return load_preset('test')
 
 
+def _tower_at(cell, height=200.0):
+    """The authors' map's buildings with one tower above the 141 m ceiling at ``cell``."""
+    b = load_preset('paper').buildings.copy()
+    b[cell] = height
+    return b
+
+
 @pytest.mark.parametrize('changes,field', [
     ({'population': np.zeros(10)}, 'population'),
     ({'population': np.zeros((50, 50, 2))}, 'population'),
@@ -43,8 +50,9 @@ def base():
     ({'cell_size': 0.0}, 'cell_size'),
     ({'cell_size': -100.0}, 'cell_size'),
     ({'cell_size': float('nan')}, 'cell_size'),
-    ({'max_altitude': 100.0}, 'max_altitude'),           # below the 112 m building
-    ({'max_altitude': 5.0}, 'max_altitude'),
+    ({'max_altitude': 5.0}, 'max_altitude'),             # not above min_altitude
+    ({'buildings': _tower_at((0, 0))}, 'start'),          # the start cell above the ceiling
+    ({'buildings': _tower_at((48, 48))}, 'goal'),
     ({'min_altitude': -1.0}, 'min_altitude'),
     ({'alpha_max': 0.0}, 'alpha_max'),
     ({'alpha_max': 4.0}, 'alpha_max'),
@@ -167,3 +175,21 @@ def test_reference_json_errors(tmp_path, golden_json):
 def test_reference_json_without_the_slip_takes_p_crash_literally(golden_json):
     scn = load_reference_json(golden_json, switches=dataclasses.replace(ModelSwitches(), p_crash_slip=False))
     assert scn.uav.P_crash == 0.00342 and scn.uav.crash_probability(scn.switches) == 0.00342
+
+
+def test_towers_above_the_ceiling_are_no_fly_cells():
+    """Beyond the reference: a building above max_altitude is allowed on the map, and a track over it
+    carries cv_ceiling = the metres it rises above the ceiling (0 on the reference maps)."""
+    from bpuav_planner.model import VIOLATIONS, build_problem
+    base = load_preset('paper')
+    problem = build_problem(base, case=1)
+    X = np.random.default_rng(5).uniform(problem.lower, problem.upper, size=(20, problem.n_var))
+    tracks = [problem.decode(x).cells for x in X]
+    cell = tuple(tracks[0][10])
+    towered = build_problem(base.replace(buildings=_tower_at(cell, 180.0)), case=1)
+    ev, ev0 = towered.evaluate_full(X), problem.evaluate_full(X)
+    k = VIOLATIONS.index('cv_ceiling')
+    assert np.all(ev0.violation[:, k] == 0.0)
+    crossings = np.array([sum(tuple(c) == cell for c in t[:-1]) for t in tracks])
+    np.testing.assert_array_equal(ev.violation[:, k], crossings * (180.0 - base.max_altitude))
+    assert not ev.feasible[0] and np.all(ev.cv >= ev0.cv)

@@ -51,7 +51,7 @@ BAD = {
     'start_off_map': (START, lambda: _pose(-10.0, 50.0), 'PoseError: start.pose.position'),
     'goal_off_map': (GOAL, lambda: _pose(50.0, 5001.0), 'PoseError: goal.pose.position'),
     'goal_in_building_above_ceiling': (LAYER_TOPICS['buildings'], _tall_building_at_goal,
-                                       'ScenarioError: max_altitude'),
+                                       'ScenarioError: goal: cell (48, 48) holds a 145.5 m building'),
     'mismatched_layers': (LAYER_TOPICS['population'], _mismatched, 'GridError: traffic.origin_x'),
     'wrong_data_length': (LAYER_TOPICS['traffic'], _bad_length, 'GridError: traffic.data: length'),
     'nan_pose': (GOAL, lambda: _pose(math.nan, 10.0), 'PoseError: goal.pose.position: must be finite'),

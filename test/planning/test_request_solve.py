@@ -35,7 +35,14 @@ def test_invalid_requests_raise_scenario_errors():
     with pytest.raises(ScenarioError, match='goal: equals start'):
         build_scenario(base, dataclasses.replace(inputs, goal=inputs.start), SETTINGS)
     with pytest.raises(ScenarioError, match='max_altitude'):
-        build_scenario(base, inputs, dataclasses.replace(SETTINGS, max_altitude=100.0))
+        build_scenario(base, inputs, dataclasses.replace(SETTINGS, max_altitude=4.0))
+    # a ceiling below some towers is fine (they become no-fly cells) unless a path end is in one
+    low = dataclasses.replace(SETTINGS, max_altitude=100.0)
+    assert build_scenario(base, inputs, low).max_altitude == 100.0
+    tower = inputs.buildings.copy()
+    tower[tuple(inputs.goal)] = 120.0
+    with pytest.raises(ScenarioError, match='goal: cell'):
+        build_scenario(base, dataclasses.replace(inputs, buildings=tower), low)
     with pytest.raises(ScenarioError, match='objectives'):
         build_problem_for(base, dataclasses.replace(SETTINGS, case=0, objectives_safety=('speed',)))
 
