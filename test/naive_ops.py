@@ -138,10 +138,10 @@ def tournament_selection(rng, front, cd, n):
     return np.array([a if rank[a] <= rank[b] else b for a, b in zip(draws[0::2], draws[1::2])])
 
 
-def _pm_gene(x, lo, up, site, mu, prob, eta):
+def _pm_gene(x, lo, up, mu, eta):
     x = min(max(x, lo), up)
     span = up - lo
-    if site < prob and span > 0:
+    if span > 0:
         if mu <= 0.5:
             x += span * ((2 * mu + (1 - 2 * mu) * (1 - (x - lo) / span) ** (eta + 1)) ** (1 / (eta + 1)) - 1)
         else:
@@ -150,33 +150,48 @@ def _pm_gene(x, lo, up, site, mu, prob, eta):
 
 
 def polynomial_mutation(rng, X, lower, upper, eta_m=20, prob=None):
+    """Count m ~ binomial(n·D, prob), pick m genes by Floyd's algorithm, give pick t the μ' u[m + t]."""
     X = np.asarray(X, dtype=float)
     n, d = X.shape
     p = 1 / d if prob is None else prob
-    site = rng.random((n, d))
-    mu = rng.random((n, d))
-    return np.array([[_pm_gene(X[i, j], lower[j], upper[j], site[i, j], mu[i, j], p, eta_m)
-                      for j in range(d)] for i in range(n)]).reshape(n, d)
+    m = int(rng.binomial(n * d, p))
+    u = rng.random(2 * m)
+    picked = []
+    for t in range(m):
+        j = n * d - m + t
+        r = min(int(u[t] * (j + 1)), j)
+        picked.append(j if r in picked else r)
+    mu = dict(zip(picked, u[m:]))
+    Y = [[min(max(X[i, j], lower[j]), upper[j]) for j in range(d)] for i in range(n)]
+    for g, mu_g in mu.items():
+        Y[g // d][g % d] = _pm_gene(Y[g // d][g % d], lower[g % d], upper[g % d], mu_g, eta_m)
+    return np.array(Y, dtype=float).reshape(n, d)
 
 
 def sbx(rng, P, lower, upper, eta_c=20, eta_m=20, exponent=-2.0, both=True):
-    """GA.m (both children, exponent -2) / OperatorGAhalf.m (child A, exponent -1)."""
+    """GA.m (both children, exponent -2) / OperatorGAhalf.m (child A, exponent -1).
+
+    Gene g of the n·D genes crosses iff bit g % 64 of raw word g // 64 is set; each crossing gene
+    then takes the next raw word: μ from its top 53 bits, the sign from its lowest bit.
+    """
     P = np.asarray(P, dtype=float)
     n, d = len(P) // 2, P.shape[1]
-    mu = rng.random((n, d))
-    s = rng.integers(0, 2, size=(n, d), dtype=np.int64)
-    w = rng.random((n, d))
+    words = [int(w) for w in rng.bit_generator.random_raw((n * d + 63) // 64)]
+    crossing = [(words[g // 64] >> (g % 64)) & 1 == 1 for g in range(n * d)]
+    spread = iter(int(w) for w in rng.bit_generator.random_raw(sum(crossing)))
     A, B = [], []
     for i in range(n):
         ra, rb = [], []
         for j in range(d):
-            if mu[i, j] <= 0.5:
-                beta = (2 * mu[i, j]) ** (1 / (eta_c + 1))
-            else:
-                beta = (2 - 2 * mu[i, j]) ** (exponent / (eta_c + 1))
-            beta *= (-1) ** s[i, j]
-            if w[i, j] < 0.5:
-                beta = 1.0
+            beta = 1.0
+            if crossing[i * d + j]:
+                word = next(spread)
+                mu = (word >> 11) / 2 ** 53
+                if mu <= 0.5:
+                    beta = (2 * mu) ** (1 / (eta_c + 1))
+                else:
+                    beta = (2 - 2 * mu) ** (exponent / (eta_c + 1))
+                beta *= (-1) ** (word & 1)
             p1, p2 = P[i, j], P[n + i, j]
             ra.append((p1 + p2) / 2 + beta * (p1 - p2) / 2)
             rb.append((p1 + p2) / 2 - beta * (p1 - p2) / 2)

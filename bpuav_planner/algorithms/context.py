@@ -5,7 +5,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bpuav_planner._jit import jit
 from bpuav_planner.algorithms.variants import Settings
+
+
+@jit
+def _clip_kernel(X, lower, upper):
+    n, d = X.shape
+    Y = np.empty((n, d), dtype=np.float64)
+    for i in range(n):
+        for j in range(d):
+            Y[i, j] = min(max(X[i, j], lower[j]), upper[j])
+    return Y
 
 
 @dataclass
@@ -24,16 +35,18 @@ class Context:
     evaluations: int = 0
     lower: np.ndarray = field(init=False, repr=False)
     upper: np.ndarray = field(init=False, repr=False)
+    bounds: np.ndarray = field(init=False, repr=False)
     party_columns: tuple = field(init=False)
 
     def __post_init__(self) -> None:
         self.lower = np.asarray(self.problem.lower, dtype=np.float64)
         self.upper = np.asarray(self.problem.upper, dtype=np.float64)
+        self.bounds = np.vstack((self.lower, self.upper))
         self.party_columns = tuple(tuple(int(c) for c in cols) for cols in self.problem.party_columns)
 
     def evaluate(self, X: np.ndarray) -> tuple:
         """Clip X to the bounds (as INDIVIDUAL does), evaluate, count; returns (clipped X, F)."""
-        X = np.clip(np.asarray(X, dtype=np.float64), self.lower, self.upper)
+        X = _clip_kernel(np.ascontiguousarray(X, dtype=np.float64), self.lower, self.upper)
         F = np.ascontiguousarray(self.problem.evaluate(X), dtype=np.float64)
         self.evaluations += X.shape[0]
         return X, F

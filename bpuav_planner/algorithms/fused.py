@@ -3,9 +3,10 @@
 They chain the ops layer's own kernels (the same ones behind ``nd_sort``, ``party_ranks``,
 ``mpnds``, ``mpnds2_from_ranks``, ``level_sort2``, ``crowding_distance``, ``unique_rows_first``)
 so the results are those of the public functions, and only the Python overhead of a dozen
-wrapper calls per generation is saved. :func:`environmental_selection` is §6.1,
-:func:`dominant_update` §6.5; test/algorithms checks both against the step-by-step versions in
-:mod:`bpuav_planner.algorithms.selection` and :mod:`bpuav_planner.algorithms.immune`.
+wrapper calls per generation is saved. :func:`environmental_selection` is §6.1 and
+:class:`MergedSelection` the same on parents ++ children returning the survivors (no stacking or
+re-indexing in Python), :func:`dominant_update` §6.5; test/algorithms checks them against
+step-by-step twins built from the public ops functions.
 """
 from __future__ import annotations
 
@@ -59,14 +60,35 @@ def _truncate(F, front, last, n, crowding):
             keep[i] = True
             kept += 1
     members = np.flatnonzero(front == last)
-    keys = np.empty((members.shape[0], 2), dtype=np.float64)
+    room = min(n - kept, members.shape[0])
+    if room <= 0:
+        return keep, cd
+    # The first `room` of the stable order (NaN first, then crowding descending) without sorting
+    # it: NaN members in index order, then every member above the room-th largest value, then the
+    # members equal to that value in index order.
+    finite = np.empty(members.shape[0], dtype=np.float64)
+    n_nan = 0
+    n_finite = 0
     for t in range(members.shape[0]):
         c = cd[members[t]]
-        keys[t, 0] = 0.0 if c != c else 1.0
-        keys[t, 1] = 0.0 if c != c else -c
-    order = _lex_argsort(keys)
-    for t in range(min(n - kept, members.shape[0])):
-        keep[members[order[t]]] = True
+        if c != c:
+            n_nan += 1
+        else:
+            finite[n_finite] = c
+            n_finite += 1
+    threshold = np.inf
+    if room > n_nan:
+        threshold = np.sort(finite[:n_finite])[n_finite - (room - n_nan)]
+    taken = 0
+    for t in range(members.shape[0]):
+        c = cd[members[t]]
+        if taken < room and (c != c or c > threshold):
+            keep[members[t]] = True
+            taken += 1
+    for t in range(members.shape[0]):
+        if taken < room and cd[members[t]] == threshold:
+            keep[members[t]] = True
+            taken += 1
     return keep, cd
 
 
@@ -75,6 +97,29 @@ def _environmental_kernel(F, cols, starts, ranking, n, crowding):
     front, last = _rank(F, cols, starts, ranking, min(n, F.shape[0]))
     keep, cd = _truncate(F, front, last, n, crowding)
     return keep, front, cd
+
+
+@jit
+def _merged_kernel(Xp, Fp, Xc, Fc, cols, starts, ranking, n, crowding):
+    n_p = Fp.shape[0]
+    size = n_p + Fc.shape[0]
+    F = np.empty((size, Fp.shape[1]), dtype=np.float64)
+    F[:n_p] = Fp
+    F[n_p:] = Fc
+    keep, front, cd = _environmental_kernel(F, cols, starts, ranking, n, crowding)
+    kept = np.flatnonzero(keep)
+    m = kept.shape[0]
+    X = np.empty((m, Xp.shape[1]), dtype=np.float64)
+    F_kept = np.empty((m, F.shape[1]), dtype=np.float64)
+    front_kept = np.empty(m, dtype=np.int64)
+    cd_kept = np.empty(m, dtype=np.float64)
+    for t in range(m):
+        r = kept[t]
+        X[t] = Xp[r] if r < n_p else Xc[r - n_p]
+        F_kept[t] = F[r]
+        front_kept[t] = front[r]
+        cd_kept[t] = cd[r]
+    return X, F_kept, front_kept, cd_kept
 
 
 @jit
@@ -115,6 +160,23 @@ def environmental_selection(F: np.ndarray, party_columns: tuple, ranking: str, n
     cols, starts = _columns(party_columns)
     return _environmental_kernel(np.ascontiguousarray(F, dtype=np.float64), cols, starts,
                                  RANKINGS.index(ranking), int(n), CROWDING_VARIANTS.index(crowding))
+
+
+class MergedSelection:
+    """§6.1 on parents ++ children for one run's fixed settings: the survivors, not a mask.
+
+    ``select(Xp, Fp, Xc, Fc)`` returns ``(X, F, front, cd)`` of the rows that
+    :func:`environmental_selection` keeps of ``vstack((Fp, Fc))``, in their merged order; the
+    arrays must be C-contiguous float64 (the NSGA-II family's own state and evaluated children).
+    """
+
+    def __init__(self, party_columns: tuple, ranking: str, n: int, crowding: str) -> None:
+        self._cols, self._starts = _columns(party_columns)
+        self._codes = (RANKINGS.index(ranking), int(n), CROWDING_VARIANTS.index(crowding))
+
+    def select(self, Xp: np.ndarray, Fp: np.ndarray, Xc: np.ndarray, Fc: np.ndarray) -> tuple:
+        """Survivors ``(X, F, front, cd)`` of parents (Xp, Fp) ++ children (Xc, Fc)."""
+        return _merged_kernel(Xp, Fp, Xc, Fc, self._cols, self._starts, *self._codes)
 
 
 def dominant_update(F: np.ndarray, party_columns: tuple, ranking: str, n: int, crowding: str) -> tuple:

@@ -30,11 +30,43 @@ def _denominator(f_max, f_min, variant):
     return f_max - f_min
 
 
+@jit
+def _by_front(front, unranked):
+    """Row indices grouped by front ascending, index order within a front (a stable argsort).
+
+    Fronts from the sorts lie in 1..n (or are UNRANKED, which sorts last): a counting sort then;
+    any other labelling falls back to a merge sort.
+    """
+    n = front.shape[0]
+    lowest = 0
+    highest = 0
+    for i in range(n):
+        if front[i] != unranked:
+            lowest = min(lowest, front[i])
+            highest = max(highest, front[i])
+    if lowest < 0 or highest > n:
+        return np.argsort(front, kind='mergesort')
+    start = np.zeros(highest + 2, dtype=np.int64)
+    for i in range(n):
+        start[highest + 1 if front[i] == unranked else front[i]] += 1
+    total = 0
+    for f in range(highest + 2):
+        count = start[f]
+        start[f] = total
+        total += count
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        f = highest + 1 if front[i] == unranked else front[i]
+        order[start[f]] = i
+        start[f] += 1
+    return order
+
+
 @jit(error_model='numpy')  # 0/0 must give NaN (the reference's behaviour), not raise
 def _crowding_kernel(F, front, variant, unranked):
     n, n_obj = F.shape
     cd = np.zeros(n, dtype=np.float64)
-    by_front = np.argsort(front, kind='mergesort')
+    by_front = _by_front(front, unranked)
     start = 0
     while start < n:
         f = front[by_front[start]]

@@ -4,27 +4,36 @@ from numpy.typing import ArrayLike
 
 from bpuav_planner._jit import jit
 from bpuav_planner.ops.inputs import OpsInputError
-from bpuav_planner.ops.uniq import _lex_argsort
+
+
+@jit
+def _ranks_first(front, cd, a, b):
+    """Whether a's rank <= b's in the stable ``sortrows([front, -cd])`` order (NaN last)."""
+    # Integer fronts compare as their float64 keys would: every front but UNRANKED is < 2^53.
+    if front[a] != front[b]:
+        return front[a] < front[b]
+    ka = -cd[a]
+    kb = -cd[b]
+    if ka < kb:
+        return True
+    if ka > kb:
+        return False
+    if (ka != ka) != (kb != kb):
+        return kb != kb
+    # Equal keys: the stable sort keeps index order.
+    return a <= b
 
 
 @jit
 def _tournament_kernel(front, cd, draws):
-    n_pop = front.shape[0]
-    keys = np.empty((n_pop, 2), dtype=np.float64)
-    for i in range(n_pop):
-        keys[i, 0] = front[i]  # UNRANKED becomes ~9.2e18: still after every real front
-        keys[i, 1] = -cd[i]
-    order = _lex_argsort(keys)  # stable, NaN last, like sortrows
-    rank = np.empty(n_pop, dtype=np.int64)
-    for p in range(n_pop):
-        rank[order[p]] = p
+    # Comparing the two candidates' keys directly gives the sorted ranks' verdict without the sort.
     n = draws.shape[0] // 2
     winners = np.empty(n, dtype=np.int64)
     for j in range(n):
         a = draws[2 * j]
         b = draws[2 * j + 1]
         # MATLAB's min keeps the first candidate on a tie (only possible when a == b).
-        winners[j] = a if rank[a] <= rank[b] else b
+        winners[j] = a if _ranks_first(front, cd, a, b) else b
     return winners
 
 
@@ -46,5 +55,13 @@ def tournament_selection(rng: np.random.Generator, front: ArrayLike, cd: ArrayLi
         if int(n) == 0:
             return np.empty(0, dtype=np.int64)
         raise OpsInputError('front', 'cannot select from an empty population')
-    draws = rng.integers(0, fr.shape[0], size=2 * int(n), dtype=np.int64)
-    return _tournament_kernel(fr, c, draws)
+    return tournament_rows(rng, fr, c, int(n))
+
+
+def tournament_rows(rng: np.random.Generator, front: np.ndarray, cd: np.ndarray, n: int) -> np.ndarray:
+    """:func:`tournament_selection` without input checks, for callers whose arrays are valid.
+
+    ``front`` int64 and ``cd`` float64, both C-contiguous (N,) with N >= 1; same draws.
+    """
+    draws = rng.integers(0, front.shape[0], size=2 * n, dtype=np.int64)
+    return _tournament_kernel(front, cd, draws)

@@ -73,7 +73,7 @@ def _layers_ens(U):
     """Layers of lexicographically sorted unique rows, ENS-BS: binary search over the layers.
 
     If p is dominated by a member of layer k it is dominated by some member of every earlier
-    layer, so "dominated by layer k" is monotone in k.
+    layer, so "dominated by layer k" is monotone in k. Layer 0 is probed before the bisection.
     """
     u = U.shape[0]
     layer = np.empty(u, dtype=np.int64)
@@ -81,8 +81,14 @@ def _layers_ens(U):
     prev_member = np.full(u, -1, dtype=np.int64)
     n_layers = 0
     for p in range(u):
+        # Layer 0 first: rows of a large first front (the usual case in a converging population)
+        # then cost one scan of it instead of a scan of every layer the bisection would probe.
         lo = 0
         hi = n_layers
+        if n_layers > 0 and _dominated_by_layer(U, p, last_member, prev_member, 0):
+            lo = 1
+        else:
+            hi = 0
         while lo < hi:
             mid = (lo + hi) // 2
             if _dominated_by_layer(U, p, last_member, prev_member, mid):

@@ -1,8 +1,8 @@
 """MATLAB ``sortrows`` / ``unique(X, 'rows')`` semantics, implemented explicitly (spec §0.2, §9.3 F4).
 
 Rows are compared lexicographically, column 0 first; NaN sorts after every number (MATLAB
-``sortrows`` ascending) and NaNs compare equal to each other for the ordering. The sort is a
-stable bottom-up merge sort, so ties keep their index order.
+``sortrows`` ascending) and NaNs compare equal to each other for the ordering. The sort is
+stable, so ties keep their index order.
 """
 from typing import Tuple
 
@@ -31,11 +31,11 @@ def _row_cmp(A, i, j):
 
 
 @jit
-def _lex_argsort(A):
-    """Stable lexicographic argsort of the rows of A (bottom-up merge sort)."""
-    n = A.shape[0]
-    order = np.arange(n)
+def _merge_rows(A, order):
+    """Stable bottom-up merge sort of the row indices ``order`` (in place) by :func:`_row_cmp`."""
+    n = order.shape[0]
     buf = np.empty(n, dtype=np.int64)
+    src = order
     width = 1
     while width < n:
         lo = 0
@@ -46,25 +46,57 @@ def _lex_argsort(A):
             j = mid
             k = lo
             while i < mid and j < hi:
-                # "<=" on the left run keeps equal rows in index order (stability).
-                if _row_cmp(A, order[i], order[j]) <= 0:
-                    buf[k] = order[i]
+                # "<=" on the left run keeps equal rows in their incoming order (stability).
+                if _row_cmp(A, src[i], src[j]) <= 0:
+                    buf[k] = src[i]
                     i += 1
                 else:
-                    buf[k] = order[j]
+                    buf[k] = src[j]
                     j += 1
                 k += 1
             while i < mid:
-                buf[k] = order[i]
+                buf[k] = src[i]
                 i += 1
                 k += 1
             while j < hi:
-                buf[k] = order[j]
+                buf[k] = src[j]
                 j += 1
                 k += 1
             lo += 2 * width
-        order, buf = buf, order
+        src, buf = buf, src
         width *= 2
+    if src is not order:
+        order[:] = src
+
+
+@jit
+def _lex_argsort(A):
+    """Stable lexicographic argsort of the rows of A.
+
+    A stable sort of column 0 alone (numpy's order: NaN last) first, then each run of equal
+    column-0 values is sorted stably by whole rows: short runs by insertion, long ones by merge.
+    """
+    n, m = A.shape
+    if m == 0:
+        return np.arange(n)
+    order = np.argsort(A[:, 0], kind='mergesort')
+    start = 0
+    while start < n:
+        v = A[order[start], 0]
+        stop = start + 1
+        while stop < n and (A[order[stop], 0] == v or (v != v and A[order[stop], 0] != A[order[stop], 0])):
+            stop += 1
+        if stop - start > 16:
+            _merge_rows(A, order[start:stop])
+        else:
+            for p in range(start + 1, stop):
+                i = order[p]
+                q = p
+                while q > start and _row_cmp(A, order[q - 1], i) > 0:
+                    order[q] = order[q - 1]
+                    q -= 1
+                order[q] = i
+        start = stop
     return order
 
 

@@ -1,9 +1,12 @@
 """Variation operators: SBX (``GA.m``, ``OperatorGAhalf.m``), polynomial mutation, DE (spec §5.6).
 
 Random numbers come from the ``rng`` argument (``np.random.Generator``) in whole blocks, in the
-order each docstring lists (C order within a block); the arithmetic runs in numba kernels. The
-unused draws of the reference (the per-pair ``q > proC`` test with ``proC = 1``) are not made.
-Bit-matching MATLAB's streams is not a goal (spec §9.3 F7).
+order each docstring lists (C order within a block); the arithmetic runs in numba kernels. Only
+what acts is drawn, with the reference's distribution: one bit per SBX gene for ``w < 0.5``, μ
+and s only for the genes that cross, and for the polynomial mutation the number of mutated genes
+(binomial) and their positions and μ' instead of two uniforms per gene; the reference's per-pair
+``q > proC`` test (``proC = 1``) is not made. Bit-matching MATLAB's streams is not a goal
+(spec §9.3 F7).
 """
 from typing import Optional
 
@@ -16,53 +19,115 @@ from bpuav_planner.ops.inputs import OpsInputError, as_bounds, as_matrix
 SBX_FORMS = ('reference', 'standard')
 """SBX exponents for mu > 0.5: ``'reference'`` GA.m's -2/(eta_c+1) (§9.3 F1), ``'standard'`` -1/(eta_c+1)."""
 
+_TO_UNIT = 1.0 / 9007199254740992.0
+"""2^-53: a raw 64-bit word ``w`` gives the uniform ``(w >> 11)·2^-53``, exactly ``Generator.random()``."""
+
 
 @jit
-def _sbx_kernel(P1, P2, mu, s, w, eta_c, upper_exponent, both):
-    n, d = P1.shape
-    children = np.empty((2 * n if both else n, d), dtype=np.float64)
-    for i in range(n):
-        for j in range(d):
-            if w[i, j] < 0.5:
-                beta = 1.0
+def _mutation_sites(u, total):
+    """Floyd's algorithm: a uniform ``u.size``-subset of 0..total−1 from ``u.size`` uniforms, in pick order."""
+    m = u.shape[0]
+    taken = np.zeros(total, dtype=np.bool_)
+    sites = np.empty(m, dtype=np.int64)
+    for t in range(m):
+        j = total - m + t
+        r = min(int(u[t] * (j + 1)), j)
+        if taken[r]:
+            r = j
+        taken[r] = True
+        sites[t] = r
+    return sites
+
+
+@jit
+def _pm_clipped(Y, lower, upper, u_site, mu, eta_m):
+    """Mutate, in place, the genes of the clipped Y that Floyd's algorithm picks from ``u_site`` (§5.6.1).
+
+    The t-th picked gene (gene g = i·D + j) gets ``mu[t]``.
+    """
+    d = Y.shape[1]
+    sites = _mutation_sites(u_site, Y.shape[0] * d)
+    power = 1.0 / (eta_m + 1.0)
+    for t in range(sites.shape[0]):
+        i = sites[t] // d
+        j = sites[t] % d
+        lo = lower[j]
+        span = upper[j] - lo
+        # A fixed variable (span 0) stays put: the formula would divide by zero.
+        if span > 0.0:
+            x = Y[i, j]
+            u = mu[t]
+            if u <= 0.5:
+                d1 = (x - lo) / span
+                inner = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** (eta_m + 1.0)
+                x += span * (inner ** power - 1.0)
             else:
-                if mu[i, j] <= 0.5:
-                    beta = (2.0 * mu[i, j]) ** (1.0 / (eta_c + 1.0))
-                else:
-                    beta = (2.0 - 2.0 * mu[i, j]) ** (upper_exponent / (eta_c + 1.0))
-                if s[i, j] == 1:
-                    beta = -beta
-            mid = (P1[i, j] + P2[i, j]) / 2.0
-            half = beta * (P1[i, j] - P2[i, j]) / 2.0
-            children[i, j] = mid + half
+                d2 = (upper[j] - x) / span
+                inner = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** (eta_m + 1.0)
+                x += span * (1.0 - inner ** power)
+            Y[i, j] = x
+
+
+@jit
+def _spread_factors(spread, eta_c, upper_exponent):
+    """β of every crossing gene from its word, plus a trailing 1.0 (the non-crossing genes' β)."""
+    k = spread.shape[0]
+    beta = np.empty(k + 1, dtype=np.float64)
+    low_exponent = 1.0 / (eta_c + 1.0)
+    high_exponent = upper_exponent / (eta_c + 1.0)
+    for t in range(k):
+        word = spread[t]
+        mu = np.float64(word >> np.uint64(11)) * _TO_UNIT
+        low = mu <= 0.5
+        # Selects instead of branches: μ and s are coin flips, a branch would mispredict half the time.
+        b = (2.0 * mu if low else 2.0 - 2.0 * mu) ** (low_exponent if low else high_exponent)
+        beta[t] = b * (1.0 - 2.0 * np.float64(word & np.uint64(1)))
+    beta[k] = 1.0
+    return beta
+
+
+@jit
+def _sbx_pm_kernel(X, rows, cross, spread, u_site, mu, bounds, eta, upper_exponent, both):
+    """SBX of the pairs (X[rows[i]], X[rows[n + i]]) clipped to the bounds, then PM (§5.6.1, §5.6.2).
+
+    Gene g = i·D + j crosses iff bit g % 64 of ``cross[g // 64]`` is set; the t-th crossing gene
+    takes μ = (spread[t] >> 11)·2^-53 and the sign s = spread[t] & 1. ``bounds`` = (lower, upper)
+    rows, ``eta`` = (η_c, η_m).
+    """
+    n = rows.shape[0] // 2
+    d = X.shape[1]
+    lower = bounds[0]
+    upper = bounds[1]
+    children = np.empty((2 * n if both else n, d), dtype=np.float64)
+    beta = _spread_factors(spread, eta[0], upper_exponent)
+    k = spread.shape[0]
+    t = 0
+    for i in range(n):
+        a = rows[i]
+        b = rows[n + i]
+        for j in range(d):
+            g = i * d + j
+            crossing = (cross[g >> 6] >> np.uint64(g & 63)) & np.uint64(1)
+            f = beta[t if crossing else k]
+            t += np.int64(crossing)
+            mid = (X[a, j] + X[b, j]) / 2.0
+            half = f * (X[a, j] - X[b, j]) / 2.0
+            children[i, j] = min(max(mid + half, lower[j]), upper[j])
             if both:
-                children[n + i, j] = mid - half
+                children[n + i, j] = min(max(mid - half, lower[j]), upper[j])
+    _pm_clipped(children, lower, upper, u_site, mu, eta[1])
     return children
 
 
 @jit
-def _pm_kernel(X, lower, upper, site_u, mu, prob, eta_m):
-    """Clip to the bounds, then mutate the genes with ``site_u < prob`` (spec §5.6.1)."""
+def _pm_kernel(X, lower, upper, u_site, mu, eta_m):
+    """Clip X to the bounds, then mutate (§5.6.1)."""
     n, d = X.shape
     Y = np.empty_like(X)
-    power = 1.0 / (eta_m + 1.0)
     for i in range(n):
         for j in range(d):
-            lo = lower[j]
-            span = upper[j] - lo
-            x = min(max(X[i, j], lo), upper[j])
-            # A fixed variable (span 0) stays put: the formula would divide by zero.
-            if site_u[i, j] < prob and span > 0.0:
-                u = mu[i, j]
-                if u <= 0.5:
-                    d1 = (x - lo) / span
-                    inner = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1) ** (eta_m + 1.0)
-                    x += span * (inner ** power - 1.0)
-                else:
-                    d2 = (upper[j] - x) / span
-                    inner = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2) ** (eta_m + 1.0)
-                    x += span * (1.0 - inner ** power)
-            Y[i, j] = x
+            Y[i, j] = min(max(X[i, j], lower[j]), upper[j])
+    _pm_clipped(Y, lower, upper, u_site, mu, eta_m)
     return Y
 
 
@@ -90,21 +155,65 @@ def _parents(P, lower, upper) -> tuple:
     return X, lo, up
 
 
+def _words(rng: np.random.Generator, k: int) -> np.ndarray:
+    """k raw 64-bit words of the rng's bit generator (MT19937's are 32-bit: refused)."""
+    if isinstance(rng.bit_generator, np.random.MT19937):
+        raise OpsInputError('rng', 'needs a 64-bit bit generator (PCG64, PCG64DXSM, Philox, SFC64)')
+    return rng.bit_generator.random_raw(k)
+
+
+def sbx_draws(rng: np.random.Generator, genes: int) -> tuple:
+    """SBX draws for ``genes`` = n·D genes: (crossing bits, one word per crossing gene).
+
+    Draws ``ceil(genes / 64)`` raw words (gene g crosses iff bit g % 64 of word g // 64 is set:
+    probability 1/2, the reference's ``w >= 0.5``), then one raw word per crossing gene in C order
+    (its top 53 bits give μ ~ U[0, 1) on the 2^-53 grid as ``Generator.random``, its lowest bit,
+    which that μ does not use, the sign s ~ Bernoulli(1/2)).
+    """
+    cross = _words(rng, (genes + 63) // 64)
+    if genes % 64:
+        cross[-1] &= np.uint64((1 << (genes % 64)) - 1)
+    return cross, _words(rng, int(np.bitwise_count(cross).sum()))
+
+
+def mutation_draws(rng: np.random.Generator, genes: int, prob: float) -> tuple:
+    """Polynomial-mutation draws for ``genes`` genes: (site uniforms, μ'), both of length m.
+
+    Draws m = ``binomial(genes, prob)`` (how many genes mutate), then ``random(2m)``: the first m
+    pick the mutated genes by Floyd's algorithm (a uniform m-subset, so every gene mutates
+    independently with probability ``prob``, as ``site_u < prob`` gene by gene; pick t is
+    ``floor(u_t·(j + 1))``, j = genes − m + t, like the immune algorithms' distinct-index draws), the last m
+    are the μ' of the picked genes in pick order. Genes are numbered i·D + j (C order).
+    """
+    m = int(rng.binomial(genes, prob))
+    u = rng.random(2 * m)
+    return u[:m], u[m:]
+
+
 def _mutate(rng, X, lo, up, eta_m, prob) -> np.ndarray:
-    site_u = rng.random(X.shape)
-    mu = rng.random(X.shape)
-    return _pm_kernel(X, lo, up, site_u, mu, float(prob), float(eta_m))
+    u_site, mu = mutation_draws(rng, X.size, prob)
+    return _pm_kernel(X, lo, up, u_site, mu, float(eta_m))
+
+
+def sbx_rows(rng: np.random.Generator, X: np.ndarray, rows: np.ndarray, bounds: np.ndarray,
+             eta_c: float, eta_m: float, upper_exponent: float, both: bool) -> np.ndarray:
+    """SBX + PM of the pairs (X[rows[i]], X[rows[n + i]]), n = len(rows) // 2, without input checks.
+
+    The engine of :func:`sbx_ga` (``both``) and :func:`sbx_half` for callers whose arrays are
+    already valid: X C-contiguous float64 (N, D), rows int64, ``bounds`` the float64 (2, D) array
+    ``[lower, upper]``. Draws: :func:`sbx_draws` (n·D genes), then :func:`mutation_draws`
+    (children·D genes, prob 1/D).
+    """
+    n, d = rows.shape[0] // 2, X.shape[1]
+    cross, spread = sbx_draws(rng, n * d)
+    u_site, mu = mutation_draws(rng, (2 * n if both else n) * d, 1.0 / d)
+    eta = np.array((eta_c, eta_m), dtype=np.float64)
+    return _sbx_pm_kernel(X, rows, cross, spread, u_site, mu, bounds, eta, upper_exponent, both)
 
 
 def _sbx(rng, X, lo, up, eta_c, eta_m, upper_exponent, both) -> np.ndarray:
-    n = X.shape[0] // 2
-    shape = (n, X.shape[1])
-    mu = rng.random(shape)
-    s = rng.integers(0, 2, size=shape, dtype=np.int64)
-    w = rng.random(shape)
-    children = _sbx_kernel(np.ascontiguousarray(X[:n]), np.ascontiguousarray(X[n:2 * n]),
-                           mu, s, w, float(eta_c), upper_exponent, both)
-    return _mutate(rng, children, lo, up, eta_m, 1.0 / X.shape[1])
+    rows = np.arange(2 * (X.shape[0] // 2), dtype=np.int64)
+    return sbx_rows(rng, X, rows, np.vstack((lo, up)), eta_c, eta_m, upper_exponent, both)
 
 
 def sbx_ga(rng: np.random.Generator, P: ArrayLike, lower: ArrayLike, upper: ArrayLike,
@@ -113,8 +222,9 @@ def sbx_ga(rng: np.random.Generator, P: ArrayLike, lower: ArrayLike, upper: Arra
 
     Returns 2n children ``[children A of all pairs; children B of all pairs]``; with N odd the
     last row of P is unused. ``form='reference'`` uses GA.m's -2/(eta_c+1) exponent for
-    mu > 0.5, ``'standard'`` the textbook -1/(eta_c+1) (§9.3 F1). Draws: mu (n, D),
-    s = integers(0, 2) (n, D), w (n, D), then the mutation's site_u (2n, D), mu' (2n, D).
+    mu > 0.5, ``'standard'`` the textbook -1/(eta_c+1) (§9.3 F1). Draws: :func:`sbx_draws`
+    (n·D genes: crossing bits, then μ and s of the crossing genes), then :func:`mutation_draws`
+    (2n·D genes).
     """
     if form not in SBX_FORMS:
         raise OpsInputError('form', f'expected one of {SBX_FORMS}, got {form!r}')
@@ -126,8 +236,8 @@ def sbx_half(rng: np.random.Generator, P: ArrayLike, lower: ArrayLike, upper: Ar
              eta_c: float = 20, eta_m: float = 20) -> np.ndarray:
     """``OperatorGAhalf.m`` (spec §5.6.2): standard SBX, only child A of each pair, then mutation.
 
-    Pairs (P[i], P[n + i]), n = floor(N/2); returns n children. Draws: mu (n, D),
-    s = integers(0, 2) (n, D), w (n, D), then the mutation's site_u (n, D), mu' (n, D).
+    Pairs (P[i], P[n + i]), n = floor(N/2); returns n children. Draws: :func:`sbx_draws`
+    (n·D genes), then :func:`mutation_draws` (n·D genes).
     """
     X, lo, up = _parents(P, lower, upper)
     return _sbx(rng, X, lo, up, eta_c, eta_m, -1.0, False)
@@ -139,7 +249,7 @@ def polynomial_mutation(rng: np.random.Generator, X: ArrayLike, lower: ArrayLike
     """Polynomial mutation of every row of X (spec §5.6.1): clip, then mutate with ``prob``.
 
     ``prob`` is the per-gene probability, default 1/D (``proM / D`` with proM = 1). Draws:
-    site_u (n, D), then mu' (n, D). Genes whose bounds coincide stay at the bound.
+    :func:`mutation_draws` (n·D genes). Genes whose bounds coincide stay at the bound.
     """
     M, lo, up = _parents(X, lower, upper)
     p = 1.0 / M.shape[1] if prob is None else float(prob)
@@ -173,7 +283,7 @@ def de_rand1(rng: np.random.Generator, C: ArrayLike, A1: ArrayLike, A2: ArrayLik
     ``y = C; y[site] += F (A1 - A2)[site]`` with ``site = u < CR`` and, only for a row where no
     site is set, the gene ``forced`` (§9.3 F5); then polynomial mutation. All arrays (n, D).
     Draws: u (n, D), forced = integers(0, D) (n,) (drawn for every row, used where needed),
-    then the mutation's site_u (n, D), mu' (n, D).
+    then :func:`mutation_draws` (n·D genes).
     """
     base, (V1, V2), lo, up = _de_inputs(C, (('A1', A1), ('A2', A2)), lower, upper)
     return _de(rng, base, float(F) * (V1 - V2), CR, lo, up, eta_m)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from bpuav_planner.algorithms.fused import dominant_update, environmental_selection
+from bpuav_planner.algorithms.fused import MergedSelection, dominant_update, environmental_selection
 from bpuav_planner.ops import (crowding_distance, level_sort2, mpnds, mpnds2, mpnds2_from_ranks, nd_sort,
                                party_ranks, unique_rows_first)
 
@@ -67,6 +67,18 @@ def test_environmental_selection_matches_twin(ranking, crowding):
         for g, w in zip(got, want):
             np.testing.assert_array_equal(g, w)
         assert got[0].sum() == min(105, F.shape[0])
+
+
+@pytest.mark.parametrize('ranking', ['nd', 'mpnds', 'mpnds2'])
+def test_merged_selection_is_environmental_selection_of_the_stack(ranking):
+    rng = np.random.default_rng(12)
+    for F in populations():
+        n_p = F.shape[0] // 2
+        X = rng.random((F.shape[0], 5))
+        got = MergedSelection(PC, ranking, 105, 'nan').select(X[:n_p], F[:n_p], X[n_p:], F[n_p:])
+        keep, front, cd = environmental_selection(F, PC, ranking, 105, 'nan')
+        for g, w in zip(got, (X[keep], F[keep], front[keep], cd[keep])):
+            np.testing.assert_array_equal(g, w)
 
 
 @pytest.mark.parametrize('ranking', ['mpnds2', 'levelsort2'])

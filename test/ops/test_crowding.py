@@ -23,6 +23,18 @@ def test_matches_naive_loop(variant):
                                       naive_ops.crowding_distance(F, front, variant))
 
 
+@pytest.mark.parametrize('variant', CROWDING_VARIANTS)
+def test_any_front_labels_match_naive_loop(variant):
+    """Labels outside 1..n (the merge-sort grouping) and inside it (the counting grouping) agree."""
+    rng = np.random.default_rng(40 + CROWDING_VARIANTS.index(variant))
+    for labels in ([1, 2, 3, UNRANKED], [0, 5, 1000, UNRANKED], [-3, 2, 7, 7]):
+        F = rng.random((30, 3))
+        F[::4] = F[1::4]
+        front = np.asarray(labels, dtype=np.int64)[rng.integers(0, 4, size=30)]
+        np.testing.assert_array_equal(crowding_distance(F, front, variant),
+                                      naive_ops.crowding_distance(F, front, variant))
+
+
 def test_constant_objective_per_variant():
     # One front of four rows, objective 1 constant (3.0), objective 2 identically 0.
     F = np.array([[0.0, 3.0, 0.0], [1.0, 3.0, 0.0], [2.0, 3.0, 0.0], [3.0, 3.0, 0.0]])

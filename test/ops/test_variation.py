@@ -1,10 +1,11 @@
-"""SBX (GA.m, OperatorGAhalf.m), polynomial mutation and DE (spec §5.6): naive twin, bounds, determinism."""
+"""SBX (GA.m, OperatorGAhalf.m), PM and DE (spec §5.6): naive twin, draw laws, bounds, determinism."""
 import numpy as np
 import pytest
 
 import naive_ops
 from bpuav_planner.ops import (OpsInputError, de_rand1, de_rand2, polynomial_mutation, sbx_ga,
                                sbx_half)
+from bpuav_planner.ops.variation import sbx_draws, sbx_rows
 
 D = 9
 LOWER = np.array([-1.0] * 4 + [0.0] * 4 + [2.0])
@@ -99,3 +100,51 @@ def test_rejects_bad_input():
         polynomial_mutation(rng, _parents(0, 4), LOWER, UPPER, prob=2.0)
     with pytest.raises(OpsInputError, match='P'):
         sbx_ga(rng, np.zeros(4), LOWER, UPPER)
+
+
+def test_sbx_draws_have_the_reference_distribution():
+    """Crossing bits and signs are fair coins, μ is uniform, and they are independent (§5.6.1)."""
+    genes = 64 * 4000 + 37
+    cross, spread = sbx_draws(np.random.default_rng(21), genes)
+    bits = np.unpackbits(cross.view(np.uint8), bitorder='little')
+    assert not bits[genes:].any()                        # padding beyond the last gene is cleared
+    assert spread.size == bits.sum()
+    tol = 5 * np.sqrt(0.25 / genes)
+    assert abs(bits[:genes].mean() - 0.5) < tol
+    mu = (spread >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+    sign = (spread & np.uint64(1)).astype(bool)
+    counts = np.histogram(mu, bins=10, range=(0, 1))[0]
+    expected = spread.size / 10
+    assert ((counts - expected) ** 2 / expected).sum() < 35   # chi-square, 9 dof: p < 1e-4
+    for group in (mu <= 0.5, mu > 0.5):                    # the sign is a fair coin whatever μ is
+        assert abs(sign[group].mean() - 0.5) < 5 * np.sqrt(0.25 / group.sum())
+
+
+def test_mutation_sites_are_independent_per_gene():
+    """Every gene mutates with probability prob, independently of the others (binomial count + Floyd)."""
+    X = np.full((3, 4), 0.5)
+    lo, up = np.zeros(4), np.ones(4)
+    rng = np.random.default_rng(22)
+    runs, prob = 4000, 0.3
+    hits = np.array([(polynomial_mutation(rng, X, lo, up, prob=prob) != X).ravel() for _ in range(runs)])
+    tol = 5 * np.sqrt(prob * (1 - prob) / runs)
+    assert np.abs(hits.mean(axis=0) - prob).max() < tol
+    joint = (hits[:, :, None] & hits[:, None, :]).mean(axis=0)[np.triu_indices(12, 1)]
+    assert np.abs(joint - prob ** 2).max() < 5 * np.sqrt(prob ** 2 * (1 - prob ** 2) / runs)
+
+
+def test_unchecked_engines_equal_the_operators():
+    """sbx_rows on row indices gives sbx_ga / sbx_half of the gathered rows, with the same draws."""
+    X = _parents(30, 40)
+    rows = np.random.default_rng(1).integers(0, 40, 31)[:30]
+    bounds = np.vstack((LOWER, UPPER))
+    for both, exponent, op in ((True, -2.0, lambda r: sbx_ga(r, X[rows], LOWER, UPPER)),
+                               (False, -1.0, lambda r: sbx_half(r, X[rows], LOWER, UPPER))):
+        a, b = np.random.default_rng(3), np.random.default_rng(3)
+        np.testing.assert_array_equal(sbx_rows(a, X, rows, bounds, 20, 20, exponent, both), op(b))
+        assert a.bit_generator.state == b.bit_generator.state
+
+
+def test_refuses_32_bit_generators():
+    with pytest.raises(OpsInputError, match='rng'):
+        sbx_ga(np.random.Generator(np.random.MT19937(0)), _parents(0, 4), LOWER, UPPER)
