@@ -32,7 +32,7 @@ setup(
             'bpuav-evaluate = bpuav_planner.model.cli:main',
             'bpuav-experiment = bpuav_planner.experiment.cli:main',
             'bpuav-mission = bpuav_planner.bridge.cli:main',
-            'bpuav-demo = bpuav_planner.demo:main',
+            'bpuav-demo = bpuav_planner.nodes.demo:main',
         ],
     },
 )

@@ -1,5 +1,5 @@
 """bpuav-demo: planner + scenario publisher in one process, the printed plan, the mission-file hook."""
-from bpuav_planner import demo
+from bpuav_planner.nodes import demo
 
 
 def test_demo_prints_the_plan_and_writes_a_mission(capsys, tmp_path):

@@ -1,4 +1,4 @@
-"""``bpuav-demo`` (also ``python -m bpuav_planner.demo``): the whole pipeline in one process.
+"""``bpuav-demo`` (also ``python -m bpuav_planner``): the whole pipeline in one process.
 
 Runs the scenario publisher (embedded default city) and the planner, then reads the plan back
 the way any consumer would (``path``, ``alternatives``, ``alternatives/objectives``), prints the
