@@ -1,7 +1,7 @@
-# Parameters of the planner node (README, node section). Load with
+# Parameters of the planner node (README, node section), for any node name ("/**"). Load with
 #   planner --ros-args --params-file config/planner.yaml
 # Every value below is the built-in default; edit what you need.
-planner:
+/**:
   ros__parameters:
     algorithm: bpaima            # nsga2 | optmpnds | optmpnds2 | bpnnia | bpheia | bpaima
     variant: paper               # reference | paper (spec §9)

@@ -30,6 +30,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 
+from bpuav_planner.nodes.usage import usage, wants_help
 from bpuav_planner.bridge.files import FILE_FORMATS, write_plan_file
 from bpuav_planner.bridge.geodesy import Origin
 from bpuav_planner.bridge.mission import MissionOptionError, MissionOptions, PathError, build_mission, validate_uhps
@@ -248,7 +249,13 @@ class MavlinkBridge(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``mavlink_bridge``: spin the node until Ctrl-C or shutdown; 2 on bad parameters."""
-    rclpy.init(args=args)
+    argv = list(sys.argv if args is None else args)
+    if wants_help(argv):
+        print(usage('mavlink_bridge', 'Turns the planner\'s path into a MAVLink mission (README, bridge section).',
+                    [(name, default, text) for name, (default, text) in PARAMETERS.items()]
+                    + [('uhps', None, 'UHP positions x0,y0,z0,x1,... (map metres); unset: use the uhps topic')]))
+        return 0
+    rclpy.init(args=argv)
     node = None
     try:
         node = MavlinkBridge()
@@ -265,3 +272,7 @@ def main(args: list[str] | None = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

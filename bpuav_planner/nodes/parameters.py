@@ -54,7 +54,8 @@ SPECS = (
     ParamSpec('max_turn_deg', 60.0, 'maximum turning angle alpha_max [deg]', 1.0, 180.0),
     ParamSpec('max_climb_deg', 45.0, 'maximum climb/descent angle beta_max [deg] (< 90)', 1.0, 89.9),
     ParamSpec('max_altitude', 141.0, 'flight ceiling [m]', 1.0, 10000.0),
-    ParamSpec('min_altitude', 5.0, 'minimum altitude above the ground or a building [m]', 0.0, 10000.0),
+    ParamSpec('min_altitude', 5.0, 'flight floor [m]: a track point flies at >= max(min_altitude, the building '
+              'height of its cell) (spec §2.3)', 0.0, 10000.0),
     ParamSpec('uav_speed', 10.0, 'flight speed v [m/s]', 0.1, 200.0),
     ParamSpec('uav_mass', 1.38, 'UAV mass [kg] (the model takes grams, spec §1.7)', 0.001, 1000.0),
     ParamSpec('scale_population', DEFAULT_SCALES['population'], 'persons per OccupancyGrid unit', 1e-6, 1e6),

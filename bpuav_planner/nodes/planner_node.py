@@ -36,11 +36,12 @@ from visualization_msgs.msg import MarkerArray
 from bpuav_planner.algorithms import AlgorithmError
 from bpuav_planner.model import Problem, Scenario, ScenarioError
 from bpuav_planner.nodes.inputs import InputStore, MissingInputError
-from bpuav_planner.nodes.parameters import NO_REPLAN, SPECS, descriptor, validate
+from bpuav_planner.nodes.parameters import NO_REPLAN, SPEC_BY_NAME, SPECS, descriptor, validate
 from bpuav_planner.nodes.replanning import Replanner
 from bpuav_planner.nodes.scenario_publisher import scenario_messages, scenario_meta
 from bpuav_planner.nodes.topics import (ALTERNATIVES, GET_PLAN, GOAL, LATCHED, LAYER_TOPICS, OBJECTIVES, PATH,
                                         RELIABLE_VOLATILE, SELECT, START, STATUS, UHPS)
+from bpuav_planner.nodes.usage import usage, wants_help
 from bpuav_planner.planning.request import (PlannerSettings, base_scenario, build_problem_for, build_scenario)
 from bpuav_planner.planning.solve import Plan, PlanError, alternatives_table, reselect, solve, track_table
 from msg_adapters.alternatives import decode_selection, encode_markers, encode_objectives
@@ -111,7 +112,10 @@ class PlannerNode(Node):
         return {s.name: self.get_parameter(s.name).value for s in SPECS}
 
     def _on_set_parameters(self, params) -> SetParametersResult:
+        # While declaring, a not-yet-declared parameter takes its override (command line or params
+        # file), not its default, so cross-field checks see the set the user actually gave.
         current = {s.name: s.default for s in SPECS}
+        current.update({name: p.value for name, p in self._parameter_overrides.items() if name in SPEC_BY_NAME})
         current.update({s.name: self.get_parameter(s.name).value for s in SPECS if self.has_parameter(s.name)})
         reason = validate({p.name: p.value for p in params}, current)
         if reason:
@@ -310,6 +314,11 @@ def spin_until(executor, predicate, timeout: float) -> bool:
 def main(args: Optional[Sequence[str]] = None) -> int:
     """Console script ``planner``; ``--once`` plans once, prints the plan and exits (0 on success)."""
     argv = list(sys.argv if args is None else args)
+    if wants_help(argv):
+        print(usage('planner', 'Biparty UAV path planner node (README, node section).',
+                    ((s.name, s.default, s.description) for s in SPECS),
+                    '[--once: plan once, print the plan, exit] '))
+        return 0
     once = '--once' in argv
     argv = [a for a in argv if a != '--once']
     rclpy.init(args=argv)
@@ -334,3 +343,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -15,9 +15,10 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from bpuav_planner.model import Scenario, load_preset, load_scenario
+from bpuav_planner.model import Scenario, load_preset
 from bpuav_planner.nodes.parameters import PRESETS
 from bpuav_planner.nodes.topics import GOAL, LATCHED, LAYER_TOPICS, START, UHPS
+from bpuav_planner.nodes.usage import usage, wants_help
 from msg_adapters.grid import DEFAULT_SCALES, GridMeta, encode_layer, model_to_map
 from msg_adapters.poses import encode_pose_array, encode_pose_stamped
 
@@ -41,20 +42,29 @@ def scenario_messages(scn: Scenario, meta: GridMeta, scales: Mapping[str, float]
     return out
 
 
+# (name, default, meaning) of the read-only parameters.
+PARAMETERS = (('scenario_file', '', 'scenario file (.yaml preset copy, .npz of model.save_scenario, or a '
+                                    'reference .json); empty = preset'),
+              ('preset', 'paper', 'preset when no file is given: ' + ', '.join(PRESETS)),
+              ('frame_id', 'map', 'frame of every message'),
+              ('origin_x', 0.0, 'map origin x [m]'),
+              ('origin_y', 0.0, 'map origin y [m]'),
+              *((f'scale_{name}', DEFAULT_SCALES[name], f'{name} units per OccupancyGrid unit')
+                for name in LAYER_TOPICS))
+
+
 class ScenarioPublisher(Node):
     """Publishes one scenario on the planner's input topics, latched (module docstring)."""
 
     def __init__(self, node_name: str = 'scenario_publisher', **kwargs) -> None:
         super().__init__(node_name, **kwargs)
-        p = lambda name, value, text: self.declare_parameter(  # noqa: E731
-            name, value, ParameterDescriptor(description=text, read_only=True)).value
-        path = p('scenario_file', '', 'scenario file (.npz of model.save_scenario); empty = preset')
-        preset = p('preset', 'paper', 'preset when no file is given: ' + ', '.join(PRESETS))
-        meta_args = (p('frame_id', 'map', 'frame of every message'), p('origin_x', 0.0, 'map origin x [m]'),
-                     p('origin_y', 0.0, 'map origin y [m]'))
-        scales = {name: p(f'scale_{name}', DEFAULT_SCALES[name], f'{name} units per OccupancyGrid unit')
-                  for name in LAYER_TOPICS}
-        scn = load_scenario(path) if path else load_preset(preset)
+        v = {name: self.declare_parameter(name, default, ParameterDescriptor(description=text,
+                                                                             read_only=True)).value
+             for name, default, text in PARAMETERS}
+        path, preset = v['scenario_file'], v['preset']
+        meta_args = (v['frame_id'], v['origin_x'], v['origin_y'])
+        scales = {name: v[f'scale_{name}'] for name in LAYER_TOPICS}
+        scn = load_preset(path or preset)
         self.meta = scenario_meta(scn, *meta_args)
         self.messages = scenario_messages(scn, self.meta, scales, self.get_clock().now().to_msg())
         self._pubs = []
@@ -68,7 +78,12 @@ class ScenarioPublisher(Node):
 
 def main(args: Optional[Sequence[str]] = None) -> int:
     """Console script ``scenario_publisher``: publish, then keep the latched topics alive."""
-    rclpy.init(args=list(sys.argv if args is None else args))
+    argv = list(sys.argv if args is None else args)
+    if wants_help(argv):
+        print(usage('scenario_publisher', 'Publishes a scenario on the planner\'s input topics, latched.',
+                    PARAMETERS))
+        return 0
+    rclpy.init(args=argv)
     node = None
     try:
         node = ScenarioPublisher()
@@ -80,3 +95,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -87,3 +87,23 @@ def test_invalid_params_file_value_is_refused(tmp_path):
             PlannerNode(context=ctx)
     finally:
         ctx.try_shutdown()
+
+
+@pytest.mark.parametrize('overrides,expect', [
+    ({'max_altitude': 3.0, 'min_altitude': 1.0}, {'max_altitude': 3.0, 'min_altitude': 1.0}),
+    ({'case': 0, 'objectives_efficiency': ['fatal'], 'objectives_safety': ['eco']},
+     {'case': 0, 'objectives_efficiency': ('fatal',), 'objectives_safety': ('eco',)}),
+])
+def test_cross_field_checks_see_the_whole_overridden_set(ros_ctx, overrides, expect):
+    """A valid params file whose values are only consistent together is accepted at start-up."""
+    node = PlannerNode(context=ros_ctx, parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
+    try:
+        assert node.settings == dataclasses.replace(DEFAULTS, **expect)
+    finally:
+        node.destroy_node()
+
+
+def test_an_inconsistent_overridden_set_is_refused(ros_ctx):
+    with pytest.raises(Exception, match='min_altitude: 50.0 must be below max_altitude 40.0'):
+        PlannerNode(context=ros_ctx, parameter_overrides=[Parameter('max_altitude', value=40.0),
+                                                          Parameter('min_altitude', value=50.0)])
