@@ -62,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--timeout', type=float, default=120.0, help='seconds to wait for the plan')
     p.add_argument('--mission-file', metavar='PATH',
                    help='also write the compromise as a mission file (.waypoints or .plan)')
+    p.add_argument('--save-plan', metavar='PATH',
+                   help='also save the compromise (and the UHPs) as a JSON plan for bpuav-mission')
     p.add_argument('--origin', nargs=3, type=float, metavar=('LAT', 'LON', 'ALT'), default=DEFAULT_ORIGIN,
                    help='geodetic position of the map origin for --mission-file (default: PX4 SITL home)')
     return p
@@ -104,9 +106,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'bpuav-demo: no plan: {planner.status.last_error or "timed out"}', file=sys.stderr)
             return 1
         xyz = _report(consumer, planner, sys.stdout)
+        uhps, _ = decode_pose_array(publisher.messages[UHPS], 'uhps')
+        if args.save_plan:
+            from bpuav_planner.bridge.saved_plan import save_plan_json
+            print(f'\nsaved plan: {save_plan_json(args.save_plan, xyz, uhps)}')
         if args.mission_file:
             from bpuav_planner.bridge import write_mission_file   # lazily: the demo works without the bridge
-            uhps, _ = decode_pose_array(publisher.messages[UHPS], 'uhps')
             written = write_mission_file(xyz, args.mission_file, tuple(args.origin), uhps)
             print(f'\nmission file: {written}')
         print(f'\nbpuav-demo: done in {time.perf_counter() - t0:.1f} s')

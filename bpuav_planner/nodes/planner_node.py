@@ -76,6 +76,7 @@ class PlannerNode(Node):
         self._store = InputStore()
         self._bases: Dict[str, Scenario] = {}
         self._plan: Optional[Plan] = None
+        self._plan_generation = 0
         self._plan_meta: Optional[GridMeta] = None
         self._warm: Optional[np.ndarray] = None
         self.plans_published = 0
@@ -207,6 +208,7 @@ class PlannerNode(Node):
         request, plan = result
         with self._state_lock:
             self._plan, self._plan_meta, self._warm = plan, request.meta, plan.population
+            self._plan_generation = generation
             self._publish_current(plan.compromise)
             self.plans_published += 1
             self._set_status(state='ok', algorithm=plan.algorithm, evaluations=plan.evaluations,
@@ -240,6 +242,11 @@ class PlannerNode(Node):
                 i = decode_selection(msg, 0 if self._plan is None else len(self._plan.tracks))
             except SelectionError as exc:
                 self._reject(exc, invalidate=False)
+                return
+            if self._replanner.generation != self._plan_generation:
+                # The alternatives belong to older inputs: republishing one would be a stale path.
+                self._reject(SelectionError('select_alternative', 'the inputs changed since the published plan; '
+                                            'select again once the new plan is out'), invalidate=False)
                 return
             tracks = self._map_tracks()
             self._pub_path.publish(encode_path(tracks[i], self._plan_meta.frame_id,
@@ -278,6 +285,7 @@ class PlannerNode(Node):
             plan = solve(req.problem, settings)
         except INPUT_ERRORS + (PlanError, AlgorithmError) as exc:
             self.get_logger().warning(f'get_plan: {error_text(exc)}')
+            self._set_status(last_error=f'get_plan: {error_text(exc)}')
             response.plan.header.frame_id = request.start.header.frame_id
             return response
         response.plan = encode_path(model_to_map(req.meta, plan.tracks[plan.compromise]), req.meta.frame_id,

@@ -10,3 +10,15 @@ def test_demo_prints_the_plan_and_writes_a_mission(capsys, tmp_path):
     assert 'efficiency:length' in out and 'safety:eco' in out
     assert '4850.0    4850.0     0.0' in out
     assert out_file.read_text().startswith('QGC WPL 110')
+
+
+def test_saved_plan_feeds_bpuav_mission(capsys, tmp_path):
+    """The demo's --save-plan output is what the bpuav-mission command line converts."""
+    from bpuav_planner.bridge import cli
+    from bpuav_planner.bridge.saved_plan import load_saved_plan
+    plan_file, mission = tmp_path / 'plan.json', tmp_path / 'mission.plan'
+    assert demo.main(['--evaluations', '3000', '--save-plan', str(plan_file)]) == 0
+    saved = load_saved_plan(plan_file)
+    assert saved.waypoints[-1].tolist() == [4850.0, 4850.0, 0.0] and len(saved.uhps) == 3
+    assert cli.main([str(plan_file), '--origin', '47.397742', '8.545594', '488', '--out', str(mission)]) == 0
+    assert '"fileType": "Plan"' in mission.read_text()

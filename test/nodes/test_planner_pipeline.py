@@ -119,3 +119,23 @@ def test_volatile_pose_publishers_are_heard_with_latched_poses_off(ros_ctx, exec
     assert spin_until(executor, lambda: probe.paths)
     xyz = probe.last_path()
     assert cell_of(pub.meta, xyz[-1, 0], xyz[-1, 1], 'p') == (44, 44)
+
+
+def test_selection_while_inputs_changed_is_refused_not_stale(ros_ctx, executor):
+    """select_alternative must not republish an alternative of older inputs (never a stale path)."""
+    from std_msgs.msg import UInt32
+    from bpuav_planner.nodes.topics import SELECT
+    pub = ScenarioPublisher(context=ros_ctx)
+    planner = make_planner(ros_ctx)
+    probe = Probe(ros_ctx)
+    for n in (pub, planner, probe):
+        executor.add_node(n)
+    assert spin_until(executor, lambda: planner.plans_published == 1 and probe.paths)
+    sel = probe.create_publisher(UInt32, SELECT, 10)
+    assert spin_until(executor, lambda: sel.get_subscription_count() > 0)
+    planner.set_parameters([Parameter('evaluations', value=400000)])      # a long replan of the same goal
+    assert spin_until(executor, lambda: planner.status.state == 'planning')
+    paths_before = len(probe.paths)
+    sel.publish(UInt32(data=0))
+    assert spin_until(executor, lambda: 'inputs changed' in planner.status.last_error)
+    assert len(probe.paths) == paths_before and planner.plans_published == 1
