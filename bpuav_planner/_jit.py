@@ -5,6 +5,7 @@ otherwise to a per-user cache directory, because the package directory of an
 installed package may be read-only and numba then fails at import time.
 """
 import os
+from typing import Any
 
 if 'NUMBA_CACHE_DIR' not in os.environ:
     os.environ['NUMBA_CACHE_DIR'] = os.path.join(
@@ -16,7 +17,7 @@ if not numba.config.CACHE_DIR:
     numba.config.CACHE_DIR = os.environ['NUMBA_CACHE_DIR']
 
 
-def jit(*args, **kwargs):
+def jit(*args: Any, **kwargs: Any) -> Any:
     """``numba.njit`` with the project's defaults (cached, no GIL, no fastmath: bit-exact)."""
     kwargs.setdefault('cache', True)
     kwargs.setdefault('nogil', True)

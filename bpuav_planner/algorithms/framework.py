@@ -10,7 +10,7 @@ generation the evaluation count is checked, and the run ends at the first check 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Protocol
 
 import numpy as np
 
@@ -52,7 +52,20 @@ class Result:
     seed: int
 
 
-def optimize(problem, algorithm: str, evaluations: int = 80000, pop_size: int = 105, seed: int = 1,
+class ProblemLike(Protocol):
+    """What the optimisers need of a problem: the UAV ``Problem`` and the MPMOP benchmark both fit."""
+
+    n_var: int
+    n_obj: int
+    lower: np.ndarray
+    upper: np.ndarray
+    party_columns: tuple
+
+    def evaluate(self, X: np.ndarray) -> np.ndarray:
+        """Penalised objectives (n, n_obj) of the rows of X."""
+
+
+def optimize(problem: ProblemLike, algorithm: str, evaluations: int = 80000, pop_size: int = 105, seed: int = 1,
              variant: str = 'reference', initial_population: np.ndarray | None = None,
              should_stop: Callable[[], bool] | None = None,
              on_generation: Callable[[GenerationInfo], None] | None = None,

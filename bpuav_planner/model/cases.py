@@ -4,6 +4,8 @@ An objective is one raw objective name or a '+'-sum of them ('length+height',
 the Cases 2 and 5 objective); a problem is a list of K >= 2 parties, each a
 list of objectives.
 """
+from collections.abc import Sequence
+
 from bpuav_planner.model.objectives import RAW_OBJECTIVES
 from bpuav_planner.model.scenario import ScenarioError
 
@@ -30,7 +32,7 @@ def parse_objective(text: str) -> tuple[int, ...]:
     return tuple(RAW_OBJECTIVES.index(name) for name in names)
 
 
-def parse_parties(objectives) -> tuple[tuple[str, ...], ...]:
+def parse_parties(objectives: Sequence[Sequence[str]]) -> tuple[tuple[str, ...], ...]:
     """Normalised objective strings per party; K >= 2 parties of >= 1 objective each."""
     try:
         parties = [list(p) if not isinstance(p, str) else None for p in objectives]

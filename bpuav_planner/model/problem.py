@@ -3,6 +3,7 @@
 ``Problem.evaluate(X)`` is the algorithms' hot path: one kernel call for the
 whole population, then the objective sums and the ``+ cv * 1e32`` penalty.
 """
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,8 +137,9 @@ class Problem:
                              s.y_step, self._layers[0], s.min_altitude, s.max_altitude, s.cell_size)
 
 
-def build_problem(scenario: Scenario, case: int | None = None, objectives=None,
-                  party_names=None, libm_pow: bool = False) -> Problem:
+def build_problem(scenario: Scenario, case: int | None = None,
+                  objectives: Sequence[Sequence[str]] | None = None,
+                  party_names: Sequence[str] | None = None, libm_pow: bool = False) -> Problem:
     """A :class:`Problem` for paper ``case`` 1..6 (spec §3.3) or per-party ``objectives``.
 
     ``objectives``: K >= 2 lists of objective names from ``RAW_OBJECTIVES`` or
