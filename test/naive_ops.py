@@ -115,7 +115,7 @@ def crowding_distance(F, front, variant):
             vals = [F[i, c] for i in members]
             hi, lo = max(vals), min(vals)
             den = {'nan': hi - lo, 'zero': hi - lo, 'eps64': (hi + 1e-64) - lo + 1e-64,
-                   'aima': (hi + 1e-64) - lo}[variant]
+                   'aima': (hi + 1e-64) - lo, 'eps32': (hi + 1e-64) - lo + 1e-32}[variant]
             rank = sorted(range(len(members)), key=lambda t: vals[t])
             cd[members[rank[0]]] = math.inf
             cd[members[rank[-1]]] = math.inf

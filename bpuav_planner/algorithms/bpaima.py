@@ -48,9 +48,9 @@ def p3(stage: int, max_gen: float) -> float:
     return P_MAX / (1.0 + np.exp(-SCHEDULE_SLOPE * (stage / max_gen - P3_MIDPOINT)))
 
 
-def stagnating(rp_history: list) -> bool:
-    """Whether the latest generation stagnates: mean of the last STAGNATION_WINDOW rates < STAGNATION_RP."""
-    return bool(np.mean(rp_history[-STAGNATION_WINDOW:]) < STAGNATION_RP)
+def stagnating(rp_history: list, window: int = STAGNATION_WINDOW) -> bool:
+    """Whether the latest generation stagnates: mean of the last ``window`` rates < STAGNATION_RP."""
+    return bool(np.mean(rp_history[-window:]) < STAGNATION_RP)
 
 
 class Bpaima(ImmuneAlgorithm):
@@ -72,14 +72,18 @@ class Bpaima(ImmuneAlgorithm):
         # rand/1 rows use the first two of the four distinct indices: the same law as randperm(|A|, 2).
         idx = draw_distinct(ctx.rng, self.F[:n_active], m, 4, s.retry_cap)
         u_site = ctx.rng.random((m, D))
-        forced = ctx.rng.integers(0, D, size=m)
+        # Without the forced gene (A16) nothing is drawn: −1 matches no gene index.
+        forced = ctx.rng.integers(0, D, size=m) if s.de_forced_gene else np.full(m, -1, dtype=np.int64)
         Y = de_rows(self.X, sources, idx, _CR[strategy], _F[strategy], _PAIRS[strategy], u_site, forced)
         return polynomial_mutation(ctx.rng, Y, ctx.lower, ctx.upper, s.eta_m)
 
     def _update(self, X: np.ndarray, F: np.ndarray, n_old: int) -> tuple:
         """Update (LevelSort2 in the reference), then rp, stage and the generation counter (§6.9)."""
+        s = self.ctx.settings
+        # The initial update flags every row; later ones (in 'first_front') the old first front only.
+        first = int(np.count_nonzero(self.front == 1)) if self.rp_history else n_old
         unique, selected = super()._update(X, F, n_old)
-        self.rp_history.append(replacement_rate(unique, selected, n_old, self.ctx.settings.replacement_rate))
+        self.rp_history.append(replacement_rate(unique, selected, n_old, s.replacement_rate, first))
         self.generation += 1
-        self.stage = self.stage + 1 if stagnating(self.rp_history) else 0
+        self.stage = self.stage + 1 if stagnating(self.rp_history, int(s.stagnation_window)) else 0
         return unique, selected

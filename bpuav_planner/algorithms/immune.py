@@ -21,13 +21,24 @@ INF_CROWDING_FACTOR = 2.0
 """Cloning: an infinite crowding distance counts as this many times the largest finite one (§6.6)."""
 
 
-def replacement_rate(unique: np.ndarray, selected: np.ndarray, n_old: int, mode: str) -> float:
-    """BPAIMA's rp (§6.9): 'positional' as implemented, 'intended' = share of old individuals replaced (A7)."""
-    if mode == 'positional':
-        survived = np.count_nonzero(selected[:min(n_old, selected.size)])
-    else:
+def replacement_rate(unique: np.ndarray, selected: np.ndarray, n_old: int, mode: str,
+                     n_flagged: int | None = None) -> float:
+    """BPAIMA's rp (§6.9): 'positional' as implemented, 'intended' = share of old individuals replaced (A7).
+
+    'first_front' (A16) is 'positional' with only the first ``n_flagged`` rows flagged (the old
+    population's first front, which the MPIA repository's MPAIMA flags): ``1 − Σ FLAG(Next) / Σ FLAG``.
+    """
+    if mode == 'intended':
         survived = np.count_nonzero(selected & (unique < n_old))
-    return 1.0 - survived / n_old
+        return 1.0 - survived / n_old
+    flagged = n_old if mode == 'positional' or n_flagged is None else int(n_flagged)
+    survived = np.count_nonzero(selected[:min(flagged, selected.size)])
+    return 1.0 - survived / flagged
+
+
+def _matlab_round(x: np.ndarray) -> np.ndarray:
+    """MATLAB's ``round`` for x >= 0: halves go up (numpy's rounds them to even)."""
+    return np.floor(x + 0.5)
 
 
 def clone_counts(F: np.ndarray, front: np.ndarray, n_clones: int, ctx: Context) -> np.ndarray:
@@ -56,7 +67,8 @@ def clone_counts(F: np.ndarray, front: np.ndarray, n_clones: int, ctx: Context) 
         # All-zero weights would divide 0/0 in the reference; clone every source equally instead.
         weight, total = np.ones_like(weight), float(weight.size)
     share = n_clones * weight / total
-    counts = np.ceil(share) if s.clone_rounding == 'ceil' else np.floor(share)
+    rounding = {'ceil': np.ceil, 'floor': np.floor, 'round': _matlab_round}[s.clone_rounding]
+    counts = rounding(share)
     return counts.astype(np.int64)
 
 

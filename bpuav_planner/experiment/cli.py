@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from bpuav_planner.algorithms import ALGORITHMS
+from bpuav_planner.experiment import mpuav, stored
 from bpuav_planner.experiment.backends import BACKENDS
 from bpuav_planner.experiment.runner import PRESETS, ExperimentError, load_runs, make_preset, run_experiment
 from bpuav_planner.experiment.table import report
@@ -57,8 +58,11 @@ def main(argv=None) -> int:
     except ExperimentError as exc:
         print(f'bpuav-experiment: {exc}', file=sys.stderr)
         return 2
-    table = report([r for r in load_runs(path) if r['variant'] == preset.variant
-                    and r['evaluations'] == preset.evaluations and r['scenario'] == preset.scenario])
+    records = [r for r in load_runs(path) if r['variant'] == preset.variant
+               and r['evaluations'] == preset.evaluations and r['scenario'] == preset.scenario]
+    table = report(records)
+    if preset.scenario == mpuav.SUITE:
+        table += '\n' + stored.report(records)
     (out / 'table2.md').write_text(table)
     print(table)
     if not args.no_figures:

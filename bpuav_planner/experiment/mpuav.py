@@ -51,6 +51,21 @@ NONIDEAL_VALUES = np.array([
 """``nonideal_VALUE`` of MPUAV1-6.m; no committed code reads it (a commented line of test_UAV.m)."""
 
 
+REPOSITORY_SETTINGS = {
+    'bpnnia': {'n_active': 20, 'n_clone_sources': 20, 'retry_cap': 0},
+    'bpheia': {'n_active': 20, 'n_clone_sources': 20, 'retry_cap': 0},
+    'bpaima': {'n_active': 20, 'n_clone_sources': 20, 'retry_cap': 0, 'ranking': 'mpnds2', 'crowding': 'eps32',
+               'clone_convergence': False, 'clone_rounding': 'round', 'stagnation_window': 2,
+               'replacement_rate': 'first_front', 'de_forced_gene': False},
+    'mpia': {'activation': 'party_cover', 'retry_cap': 0},
+}
+"""Algorithm settings (docs/switches.md §9.4) of the MPIA repository's versions, which filled the
+stored tables, where they depart from the ``reference`` records (the MPUAV repository's code):
+MPNNIA.m, MPHEIA.m and MPAIMA.m activate and clone 20 antibodies, not 50; none of the four draws
+partners again when their objectives equal (the MPUAV repository's ``while`` loops, F6); MPAIMA
+differs further as docs/algorithms.md §6.12.1 lists (A16); exp_UAV.m runs MPIA as MPIA2.m (A13)."""
+
+
 def mpuav_case(case: int) -> tuple:
     """(map seed, model case 1..6) of MPUAV case 1..12."""
     if isinstance(case, bool) or int(case) != case or case not in CASES:

@@ -51,10 +51,10 @@ PRESETS = {
     # The node's setting: the metric geometry with roof clearance and seeded starts (docs/geometry.md),
     # at the node's budget of 40000 evaluations, 30 runs.
     'metric': Preset('metric', 'metric', 'paper', 40000, tuple(range(1, 31))),
-    # The MPIA repository's exp_UAV.m: MPUAV1-12 (two maps), reference variants, 100000 evaluations,
-    # 30 runs; MPIA as MPIA2.m, the version that driver runs (docs/switches.md A13).
+    # The MPIA repository's exp_UAV.m: MPUAV1-12 (two maps), reference variants with that repository's
+    # settings (mpuav.REPOSITORY_SETTINGS: MPIA as MPIA2.m, nA = 20, ...), 100000 evaluations, 30 runs.
     'mpuav': Preset('mpuav', mpuav.SUITE, 'reference', 100000, tuple(range(1, 31)), cases=mpuav.CASES,
-                    overrides=(('mpia', (('activation', 'party_cover'),)),)),
+                    overrides=tuple((a, tuple(o.items())) for a, o in mpuav.REPOSITORY_SETTINGS.items())),
 }
 
 

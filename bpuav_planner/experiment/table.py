@@ -1,5 +1,8 @@
 """Table 2: meanHV (paper) and minHV (the code's MPHV) per case and algorithm (docs/algorithms.md §7.3, §7.5).
 
+``sumHV``, the parties' HVs added, is what exp_UAV.m's ``MEANHV`` reports and the stored MPUAV
+tables hold (§7.8).
+
 For every (case, seed) the reference set is the union of all algorithms' common-Pareto sets
 of that seed and case (test.m; M8: always all compared algorithms). Scores are averaged over
 the runs actually made (M4) and reported as mean ± standard deviation (M5).
@@ -11,14 +14,14 @@ from collections import defaultdict
 import numpy as np
 
 from bpuav_planner.algorithms import ALGORITHMS, LABELS
-from bpuav_planner.metrics import mean_hv, min_hv
+from bpuav_planner.metrics import mean_hv, min_hv, party_hypervolumes
 
 INFEASIBLE = 1e15
 """Objective values above this come from the ``cv·1e32`` penalty (docs/model.md §4.2)."""
 
 
 def scores(records: list, feasible_only: bool = False) -> dict:
-    """{(case, algorithm): {'meanHV': [...], 'minHV': [...]}} over the seeds with a complete run set.
+    """{(case, algorithm): {'meanHV': [...], 'minHV': [...], 'sumHV': [...]}} over the seeds with a complete run set.
 
     A (case, seed) group counts only when every algorithm present in the records for that case
     has a run; ``'infeasible_refs'`` counts the groups whose union holds a penalised solution
@@ -31,7 +34,7 @@ def scores(records: list, feasible_only: bool = False) -> dict:
     algorithms_of_case = defaultdict(set)
     for (_, case, _, _, _), runs in groups.items():
         algorithms_of_case[case] |= set(runs)
-    out = defaultdict(lambda: {'meanHV': [], 'minHV': []})
+    out = defaultdict(lambda: {'meanHV': [], 'minHV': [], 'sumHV': []})
     infeasible = defaultdict(int)
     for (_, case, _, _, _), runs in sorted(groups.items()):
         if set(runs) != algorithms_of_case[case]:
@@ -47,8 +50,10 @@ def scores(records: list, feasible_only: bool = False) -> dict:
             if ref.shape[0] == 0:
                 continue
         for a, S in sets.items():
+            hv = party_hypervolumes(S, ref, pc)
             out[(case, a)]['meanHV'].append(mean_hv(S, ref, pc))
             out[(case, a)]['minHV'].append(min_hv(S, ref, pc))
+            out[(case, a)]['sumHV'].append(float(hv.sum()))
     result = dict(out)
     result['infeasible_refs'] = dict(infeasible)
     return result

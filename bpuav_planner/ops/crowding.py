@@ -8,7 +8,8 @@ earlier NaN); every interior member adds ``(F[next, m] - F[prev, m]) / den_m``. 
 * ``'nan'``   (OptAll, OptMPNDS, OptMPNDS2): ``max - min``; a constant objective gives 0/0 = NaN;
 * ``'eps64'`` (MPNNIA, MPHEIA): ``(max + 1e-64) - min + 1e-64``; a constant objective gives 0;
 * ``'aima'``  (MPAIMA): ``(max + 1e-64) - min``; NaN unless the objective is identically 0;
-* ``'zero'``  (recommendation F3): ``max - min``, and a zero-range objective adds 0.
+* ``'zero'``  (recommendation F3): ``max - min``, and a zero-range objective adds 0;
+* ``'eps32'`` (the MPIA repository's MPAIMA): ``(max + 1e-64) - min + 1e-32``; a constant objective gives 0.
 """
 import numpy as np
 from numpy.typing import ArrayLike
@@ -17,7 +18,7 @@ from bpuav_planner._jit import jit
 from bpuav_planner.ops.inputs import OpsInputError, as_matrix
 from bpuav_planner.ops.sorting import UNRANKED
 
-CROWDING_VARIANTS = ('nan', 'eps64', 'aima', 'zero')
+CROWDING_VARIANTS = ('nan', 'eps64', 'aima', 'zero', 'eps32')
 """Accepted ``variant`` names of :func:`crowding_distance`, in the kernel's code order."""
 
 
@@ -27,6 +28,8 @@ def _denominator(f_max, f_min, variant):
         return (f_max + 1e-64) - f_min + 1e-64
     if variant == 2:
         return (f_max + 1e-64) - f_min
+    if variant == 4:
+        return (f_max + 1e-64) - f_min + 1e-32
     return f_max - f_min
 
 
@@ -96,7 +99,7 @@ def crowding_distance(F: ArrayLike, front: ArrayLike, variant: str = 'zero') -> 
     """Crowding distance (n,) of every row of ``F`` (n, M) within its front (docs/algorithms.md §5.4).
 
     ``front`` (n,) int64 from the sorts (``UNRANKED`` rows get 0). ``variant`` is one of
-    ``'nan'``, ``'eps64'``, ``'aima'``, ``'zero'`` (module docstring). Fronts of one or two
+    ``'nan'``, ``'eps64'``, ``'aima'``, ``'zero'``, ``'eps32'`` (module docstring). Fronts of one or two
     members get ``inf`` for all.
     """
     M = as_matrix('F', F)

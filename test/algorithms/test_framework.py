@@ -144,6 +144,9 @@ def test_bad_requests_name_the_field():
                           ({'evaluations': 0}, 'evaluations'), ({'pop_size': 1}, 'pop_size'),
                           ({'initial_population': np.zeros((3, 2))}, 'initial_population'),
                           ({'n_active': 0}, 'n_active'), ({'crowding': 'bad'}, 'crowding'),
+                          ({'retry_cap': -1}, 'retry_cap'), ({'stagnation_window': 0}, 'stagnation_window'),
+                          ({'clone_rounding': 'even'}, 'clone_rounding'),
+                          ({'replacement_rate': 'front'}, 'replacement_rate'),
                           ({'unknown_switch': 1}, 'unknown_switch')]:
         args = {'algorithm': 'bpnnia', **kwargs}
         with pytest.raises(AlgorithmError, match=field):

@@ -1,5 +1,6 @@
 """Immune building blocks: dominant update (§6.5), cloning (§6.6), rp (§6.9), redraw caps (F6)."""
 import numpy as np
+import pytest
 
 from bpuav_planner.algorithms import settings_for
 from bpuav_planner.algorithms.bpaima import Bpaima, stagnating
@@ -67,6 +68,26 @@ def test_replacement_rate_positional_vs_intended():
     assert replacement_rate(unique, selected, 2, 'intended') == 1.0       # rows 0 and 1 both dropped
 
 
+def test_replacement_rate_first_front_flags_only_the_old_first_front():
+    """MPIA repository's MPAIMA (A16): FLAG = ones(front-1 count) then zeros, read positionally."""
+    unique = np.array([3, 0, 2, 1, 4])
+    selected = np.array([True, False, False, True, True])
+    assert replacement_rate(unique, selected, 4, 'positional') == 0.5          # positions 0..3: two kept
+    assert replacement_rate(unique, selected, 4, 'first_front', 2) == 0.5      # positions 0, 1: one kept
+    assert replacement_rate(unique, selected, 4, 'first_front', 1) == 0.0      # position 0 kept
+    assert replacement_rate(unique, selected, 4, 'first_front', 3) == 1 - 1 / 3
+
+
+def test_clone_counts_round_as_matlab():
+    """``round`` (A16) takes halves up, as MATLAB does; numpy's round would take 2.5 to 2."""
+    F = np.array([[0, 3, 0, 3], [1, 2, 1, 2], [2, 1, 2, 1], [3, 0, 3, 0]], dtype=float)
+    one = np.ones(4, dtype=np.int64)
+    ctx = _ctx('bpaima', clone_rounding='round', clone_convergence=False)
+    np.testing.assert_array_equal(clone_counts(F, one, 100, ctx), [33, 17, 17, 33])
+    np.testing.assert_array_equal(clone_counts(F[:2], one[:2], 5, ctx), [3, 3])
+    np.testing.assert_array_equal(clone_counts(F[:2], one[:2], 5, _ctx('bpaima')), [2, 2])
+
+
 def test_clone_counts_ceil_floor_and_convergence_bonus():
     rng = np.random.default_rng(0)
     F = rng.random((50, 4))
@@ -100,16 +121,49 @@ def test_stagnation_rule_window_and_threshold():
     assert not stagnating([0.1] * 5)                            # strictly below
 
 
-def test_bpaima_stage_counts_consecutive_stagnating_generations():
-    ctx = Context(mpmop('MPMOP1'), np.random.default_rng(2), settings_for('bpaima', 'reference'), 105, 10 ** 6)
+def test_stagnation_window_of_the_mpia_repository():
+    """Its MPAIMA averages the last two rates (A16): the 0.45 three back no longer counts."""
+    assert not stagnating([0.45, 0.0, 0.0])
+    assert stagnating([0.45, 0.0, 0.0], 2)
+    assert not stagnating([0.0, 0.45, 0.0], 2)
+
+
+@pytest.mark.parametrize('window', [5, 2])
+def test_bpaima_stage_counts_consecutive_stagnating_generations(window):
+    ctx = Context(mpmop('MPMOP1'), np.random.default_rng(2),
+                  settings_for('bpaima', 'reference', stagnation_window=window), 105, 10 ** 6)
     algo = Bpaima(ctx)
     algo.start(*ctx.evaluate(ctx.lower + (ctx.upper - ctx.lower) * ctx.rng.random((105, ctx.lower.size))))
     stage = 1 if algo.rp_history[0] < 0.1 else 0
     assert algo.stage == stage
     for _ in range(12):
         algo.step()
-        stage = stage + 1 if np.mean(algo.rp_history[-5:]) < 0.1 else 0
+        stage = stage + 1 if np.mean(algo.rp_history[-window:]) < 0.1 else 0
         assert algo.stage == stage
+
+
+def test_bpaima_first_front_flags_and_no_forced_gene(monkeypatch):
+    """With the MPIA repository's MPAIMA switches (A16) rp flags the old first front (all rows at
+    the start) and clone/k/bin gets no forced gene; the reference forces one per clone."""
+    from bpuav_planner.algorithms import bpaima
+    flagged, forced = [], []
+    original_rate, original_de = bpaima.replacement_rate, bpaima.de_rows
+    monkeypatch.setattr(bpaima, 'replacement_rate',
+                        lambda u, s, n, mode, k: flagged.append((mode, n, k)) or original_rate(u, s, n, mode, k))
+    monkeypatch.setattr(bpaima, 'de_rows', lambda *a: forced.append(a[-1].copy()) or original_de(*a))
+    for overrides in ({}, {'replacement_rate': 'first_front', 'de_forced_gene': False}):
+        ctx = Context(mpmop('MPMOP1'), np.random.default_rng(3), settings_for('bpaima', 'reference', **overrides),
+                      105, 10 ** 6)
+        algo = Bpaima(ctx)
+        algo.start(*ctx.evaluate(ctx.lower + (ctx.upper - ctx.lower) * ctx.rng.random((105, ctx.lower.size))))
+        firsts = []
+        for _ in range(4):
+            firsts.append(int(np.count_nonzero(algo.front == 1)))
+            algo.step()
+        mode = overrides.get('replacement_rate', 'positional')
+        assert flagged[-5:] == [(mode, 105, 105)] + [(mode, 105, k) for k in firsts]
+        assert all(((f >= 0) & (f < ctx.lower.size)).all() for f in forced[-4:]) == ('de_forced_gene' not in overrides)
+        assert all((f == -1).all() for f in forced[-4:]) == ('de_forced_gene' in overrides)
 
 
 def test_clone_counts_positional_bug_differs_from_true_fronts():

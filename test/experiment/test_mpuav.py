@@ -1,12 +1,12 @@
 """The MPUAV1-12 suite and the ``mpuav`` experiment preset (docs/algorithms.md §7.7)."""
 import json
 import math
-import pathlib
 
 import numpy as np
 import pytest
 
-from bpuav_planner.experiment import mpuav, runner
+from bpuav_planner.algorithms import ALGORITHMS, settings_for
+from bpuav_planner.experiment import mpuav, runner, stored
 from bpuav_planner.metrics import party_hypervolumes
 from bpuav_planner.model import build_problem, generate_city, load_preset
 
@@ -46,7 +46,7 @@ def test_map_seeds():
     assert build_problem(m2, case=1).n_var == mpuav.mpuav_problem(1).n_var == 88
 
 
-STORED = np.load(pathlib.Path(__file__).resolve().parents[1] / 'data' / 'mpuav_stored.npz')
+STORED = np.load(stored.STORED_FILE)
 
 
 @pytest.mark.parametrize('epoch,seed,case', [('e1', 12, 1), ('e2', 121314, 7)])
@@ -102,8 +102,14 @@ def test_preset_cases_budget_and_overrides():
         runner.make_preset('mpuav', cases=[13])
     with pytest.raises(runner.ExperimentError, match='cases'):
         runner.make_preset('paper', cases=[7])
-    tasks = runner.tasks(runner.make_preset('mpuav', cases=[1], algorithms=['bpaima', 'mpia'], runs=1))
-    assert [t.get('overrides') for t in tasks] == [None, {'activation': 'party_cover'}]
+    tasks = runner.tasks(runner.make_preset('mpuav', cases=[1], runs=1))
+    assert [t.get('overrides') for t in tasks] == [mpuav.REPOSITORY_SETTINGS.get(a) for a in ALGORITHMS]
+    assert [t['algorithm'] for t in tasks if 'overrides' in t] == ['bpnnia', 'bpheia', 'bpaima', 'mpia']
+    assert tasks[-1]['overrides'] == {'activation': 'party_cover', 'retry_cap': 0}
+    assert tasks[3]['overrides'] == {'n_active': 20, 'n_clone_sources': 20, 'retry_cap': 0}
+    # Every override is a valid setting of its algorithm.
+    for t in tasks:
+        settings_for(t['algorithm'], 'reference', **t.get('overrides', {}))
     assert all('overrides' not in t for t in runner.tasks(runner.make_preset('paper', cases=[1], runs=1)))
 
 
@@ -120,4 +126,4 @@ def test_a_small_mpuav_experiment_runs_mpia_as_mpia2(tmp_path, monkeypatch):
     records = [json.loads(line) for line in path.read_text().splitlines()]
     assert sorted(seen) == [('bpnnia', 88, None), ('mpia', 88, 'party_cover')]
     assert {(r['case'], r['scenario']) for r in records} == {(7, 'mpuav')}
-    assert [r['overrides'] for r in records if r['algorithm'] == 'mpia'] == [{'activation': 'party_cover'}]
+    assert [r['overrides'] for r in records if r['algorithm'] == 'mpia'] == [mpuav.REPOSITORY_SETTINGS['mpia']]

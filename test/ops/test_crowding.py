@@ -47,6 +47,12 @@ def test_constant_objective_per_variant():
     np.testing.assert_array_equal(crowding_distance(F, front, 'aima'), [np.inf, np.nan, np.nan, np.inf])
     G = F[:, [0, 2]]
     np.testing.assert_array_equal(crowding_distance(G, front, 'aima'), [np.inf, 2 / 3, 2 / 3, np.inf])
+    # eps32 (the MPIA repository's MPAIMA): the constant objective's span is 1e-32 and it adds 0.
+    np.testing.assert_array_equal(crowding_distance(F, front, 'eps32'), [np.inf, 2 / 3, 2 / 3, np.inf])
+    # 1e-32 is not lost against a tiny span, where eps64's 1e-64 is.
+    H = np.array([[0.0], [1e-33], [2e-33], [3e-33]])
+    assert crowding_distance(H, front, 'eps32')[1] == 2e-33 / ((3e-33 + 1e-64) - 0.0 + 1e-32)
+    assert crowding_distance(H, front, 'eps64')[1] == 2e-33 / ((3e-33 + 1e-64) - 0.0 + 1e-64)
 
 
 def test_small_fronts_and_unranked_rows():

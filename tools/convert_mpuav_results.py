@@ -1,8 +1,8 @@
-"""Extract the MPIA repository's stored MPUAV workspaces into test/data/mpuav_stored.npz (lossless).
+"""Extract the MPIA repository's stored MPUAV workspaces into bpuav_planner/experiment/data/mpuav_stored.npz (lossless).
 
-Usage: python test/data/convert_mpuav_results.py MPUAV1TO6.mat MPUAV7TO12.mat
+Usage: python tools/convert_mpuav_results.py MPUAV1TO6.mat MPUAV7TO12.mat
 
-(the two files of ``Data/`` in MiLab-HITSZ/2023ChenMPIA; provenance in PROVENANCE_mpuav.md).
+(the two files of ``Data/`` in MiLab-HITSZ/2023ChenMPIA; provenance in bpuav_planner/experiment/data/PROVENANCE.md).
 Layout of the npz, ``<e>`` = ``e1`` (MPUAV1TO6, cases 1-6) or ``e2`` (MPUAV7TO12, cases 7-12):
 
 * ``<e>_data_seed`` int64, ``<e>_lb`` / ``<e>_ub`` (88,) float64 gene bounds, ``<e>_v``,
@@ -45,7 +45,7 @@ def extract(path: str, prefix: str) -> dict:
 
 def main(first: str, second: str) -> None:
     arrays = {**extract(first, 'e1'), **extract(second, 'e2')}
-    target = pathlib.Path(__file__).with_name('mpuav_stored.npz')
+    target = pathlib.Path(__file__).resolve().parents[1] / 'bpuav_planner' / 'experiment' / 'data' / 'mpuav_stored.npz'
     np.savez_compressed(target, **arrays)
     print(f'wrote {target} ({len(arrays)} arrays)')
 
