@@ -3,20 +3,20 @@
 Served only where ``nav2_msgs`` is importable: the PyPI wheels have no nav2_msgs, and
 docs/node.md says how to build the interface in a set-up step. The goal maps onto
 :meth:`PlannerNode.plan_between`: ``start`` is used when ``use_start`` is true, else the
-planner's ``start`` topic (the "current pose" of a UAV planner); ``planner_id`` is empty
-(the ``algorithm`` parameter) or an algorithm name. Cancel requests are honoured at the next
-generation. The action has no feedback fields; the result carries the compromise path,
-``planning_time`` and Nav2's error codes.
+planner's ``start`` topic (the "current pose" of a UAV planner); ``planner_id`` names the
+algorithm and may carry the request's own budget (:mod:`.planner_id`); an invalid one is
+accepted and ends with INVALID_PLANNER, as Nav2's planner server does. Cancel requests are
+honoured at the next generation. The action has no feedback fields; the result carries the
+compromise path, ``planning_time`` and Nav2's error codes.
 """
-import dataclasses
 from typing import Any, Optional
 
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.duration import Duration
 
-from bpuav_planner.algorithms import ALGORITHMS
 from bpuav_planner.model import ScenarioError
+from bpuav_planner.nodes.planner_id import PlannerIdError, request_settings
 from bpuav_planner.planning.solve import PlanError
 from msg_adapters.errors import PoseError
 
@@ -57,20 +57,19 @@ def serve(node) -> Optional[ActionServer]:
     if action is None:
         return None
 
-    def on_goal(goal) -> GoalResponse:
-        if goal.planner_id and goal.planner_id not in ALGORITHMS:
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
-
     def execute(goal_handle):
         goal = goal_handle.request
-        settings = node.settings
-        if goal.planner_id:
-            settings = dataclasses.replace(settings, algorithm=goal.planner_id)
         t0 = node.get_clock().now()
+        result = action.Result()
+        try:
+            settings = request_settings(goal.planner_id, node.settings)
+        except PlannerIdError as exc:
+            result.error_code, result.error_msg = action.Result.INVALID_PLANNER, f'PlannerIdError: {exc}'
+            goal_handle.abort()
+            node._refuse(ACTION_NAME, None, result.error_msg)
+            return result
         outcome = node.plan_between(goal.start if goal.use_start else None, goal.goal, settings,
                                     lambda: goal_handle.is_cancel_requested)
-        result = action.Result()
         result.planning_time = Duration(nanoseconds=(node.get_clock().now() - t0).nanoseconds).to_msg()
         if outcome.path is not None:
             result.path = outcome.path
@@ -84,5 +83,6 @@ def serve(node) -> Optional[ActionServer]:
         node._refuse(ACTION_NAME, None, outcome.reason)
         return result
 
-    return ActionServer(node, action, ACTION_NAME, execute_callback=execute, goal_callback=on_goal,
-                        cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=ReentrantCallbackGroup())
+    return ActionServer(node, action, ACTION_NAME, execute_callback=execute,
+                        goal_callback=lambda _: GoalResponse.ACCEPT, cancel_callback=lambda _: CancelResponse.ACCEPT,
+                        callback_group=ReentrantCallbackGroup())

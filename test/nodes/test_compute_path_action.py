@@ -64,13 +64,39 @@ def test_a_goal_is_planned_from_the_start_topic_or_the_given_start(ros_ctx, exec
     assert res.result.planning_time.sec > 0 or res.result.planning_time.nanosec > 0
 
 
-def test_errors_map_to_nav2_codes_and_an_unknown_planner_is_rejected(ros_ctx, executor):
+def test_errors_map_to_nav2_codes_and_an_unknown_planner_is_invalid(ros_ctx, executor):
     pub, planner, client = _setup(ros_ctx, executor)
     _, res = _result(executor, client, _goal((1e6, 0.0)))
     assert res.result.error_code == ComputePathToPose.Result.GOAL_OUTSIDE_MAP
     assert res.result.error_msg.startswith('PoseError: goal')
-    handle, res = _result(executor, client, _goal((4050.0, 4650.0), planner_id='astar'))
-    assert not handle.accepted
+    # Nav2's planner_server.cpp (PlannerServer::getPlan / computePlan) accepts the goal and ends it
+    # with INVALID_PLANNER; so does ours, naming the bad item.
+    for planner_id in ('astar', 'mpia;clearance_m=0', 'max_planning_time_s=-1'):
+        handle, res = _result(executor, client, _goal((4050.0, 4650.0), planner_id=planner_id))
+        assert handle.accepted and res.status == 6                  # GoalStatus.STATUS_ABORTED
+        assert res.result.error_code == ComputePathToPose.Result.INVALID_PLANNER
+        assert res.result.error_msg.startswith('PlannerIdError: planner_id:')
+        assert len(res.result.path.poses) == 0
+    assert planner.plans_published == 1
+
+
+def test_planner_id_gives_a_request_its_own_budget(ros_ctx, executor, monkeypatch):
+    """A per-request time budget: the request's settings reach the optimiser, the node's stay."""
+    from bpuav_planner.nodes import planner_node
+    seen = []
+    original = planner_node.solve
+    monkeypatch.setattr(planner_node, 'solve', lambda problem, settings, *rest: seen.append(settings)
+                        or original(problem, settings, *rest))
+    pub, planner, client = _setup(ros_ctx, executor)
+    n_before = len(seen)
+    planner_id = 'mpia;evaluations=4000000;max_planning_time_s=0.5;seed=7'
+    _, res = _result(executor, client, _goal((4050.0, 4650.0), planner_id=planner_id))
+    # 4,000,000 evaluations would take minutes; the request's 0.5 s budget ends it with a path.
+    assert res.result.error_code == ComputePathToPose.Result.NONE and len(res.result.path.poses) > 2
+    assert [(s.algorithm, s.max_planning_time_s, s.seed, s.evaluations) for s in seen[n_before:]] == [
+        ('mpia', 0.5, 7, 4_000_000)]
+    node = planner.settings
+    assert (node.algorithm, node.max_planning_time_s, node.seed, node.evaluations) == ('bpaima', 0.0, 1, 3000)
 
 
 def test_a_cancel_request_stops_the_plan(ros_ctx, executor):
