@@ -45,7 +45,8 @@ LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=Relia
 #: name -> (default, description). PX4 SITL's default home is the default origin.
 PARAMETERS = {
     'connection': ('udpin:127.0.0.1:14550', 'MAVLink connection: udpin/udpout/tcp/tcpin:HOST:PORT, serial:DEV[:BAUD]'),
-    'target_system': (1, 'vehicle MAVLink system id (1..255)'),
+    'target_system': (0, 'vehicle MAVLink system id (1..255); 0 = discover: the first autopilot heard, as '
+                         'bpuav-mission does without --target-system (docs/bridge.md)'),
     'target_component': (1, 'vehicle MAVLink component id (0..255, 0 = any component)'),
     'timeout': (1.0, 'seconds to wait for each vehicle reply (0, 60]'),
     'retries': (3, 'resends of a message that got no reply (0..10)'),
@@ -138,7 +139,7 @@ class MavlinkBridge(Node):
                 validate_uhps([list(v['uhps'][i:i + 3]) for i in range(0, len(v['uhps']), 3)])
         except ValueError as exc:
             return str(exc)
-        for name, low in (('target_system', 1), ('target_component', 0)):
+        for name, low in (('target_system', 0), ('target_component', 0)):
             if not low <= v[name] <= 255:
                 return f'{name}: must be in {low}..255, got {v[name]}'
         if not 0.0 < v['timeout'] <= 60.0:
@@ -239,7 +240,8 @@ class MavlinkBridge(Node):
         try:
             plan, v = self._plan()
             t0 = time.monotonic()
-            report = upload_mission(plan, v['connection'], v['target_system'], v['target_component'],
+            # target_system 0 (broadcast, never a vehicle's id) asks for discovery.
+            report = upload_mission(plan, v['connection'], v['target_system'] or None, v['target_component'],
                                     v['timeout'], v['retries'], v['verify'])
         except (ValueError, UploadError, OSError) as exc:
             return self._fail('upload failed', exc)

@@ -153,6 +153,22 @@ def test_upload_service_sends_the_mission_to_the_vehicle(ros_ctx, executor, mavs
         [(i.seq, i.command, i.lat_e7, i.lon_e7) for i in want.items]
 
 
+@pytest.mark.parametrize('target_system', [0, 42])
+def test_upload_discovers_a_vehicle_that_is_not_system_1(ros_ctx, executor, make_mavsdk, target_system):
+    """By default (target_system 0) the node uploads to the first autopilot heard, here system 42."""
+    vehicle = make_mavsdk(42)
+    params = {} if target_system == 0 else {'target_system': target_system}
+    h = Harness(ros_ctx, executor, connection=f'udpout:127.0.0.1:{vehicle.port}', timeout=0.5, **params)
+    assert h.bridge.get_parameter('target_system').value == target_system
+    h.publish(PATH)
+    assert spin_until(executor, lambda: h.bridge._path is not None)
+    res = h.call('upload_mission')
+    assert res.success, res.message
+    if target_system == 0:
+        assert res.message.startswith('uploaded 9 items to 42/1 (')      # the vehicle discovered
+    assert vehicle.received.wait(2.0)
+
+
 def test_services_fail_cleanly_without_a_path_or_a_vehicle(ros_ctx, executor, udp_port, tmp_path):
     h = Harness(ros_ctx, executor, connection=f'udpout:127.0.0.1:{udp_port}', timeout=0.1, retries=0,
                 output_dir=str(tmp_path))
@@ -161,7 +177,7 @@ def test_services_fail_cleanly_without_a_path_or_a_vehicle(ros_ctx, executor, ud
     h.publish(PATH)
     assert spin_until(executor, lambda: h.bridge._path is not None)
     res = h.call('upload_mission')
-    assert not res.success and 'no MISSION_REQUEST' in res.message
+    assert not res.success and 'no HEARTBEAT from vehicle ?/1' in res.message
     assert spin_until(executor, lambda: h.last_status() is not None
                       and h.last_status().level == DiagnosticStatus.ERROR)
     assert list(tmp_path.iterdir()) == []
@@ -204,7 +220,8 @@ def test_auto_export_and_auto_upload_on_every_new_path(ros_ctx, executor, tmp_pa
     ('max_climb_angle_deg', 95.0, 'max_climb_angle_deg:'),
     ('file_format', 'kml', 'file_format: must be one of'),
     ('output_dir', ' ', 'output_dir: must not be empty'),
-    ('target_system', 0, 'target_system: must be in 1..255'),
+    ('target_system', -1, 'target_system: must be in 0..255'),
+    ('target_system', 256, 'target_system: must be in 0..255'),
     ('timeout', 0.0, 'timeout: must be in'),
     ('retries', 11, 'retries: must be in 0..10'),
     ('frame_id', '', 'frame_id: must not be empty'),
@@ -269,7 +286,7 @@ def test_a_second_upload_call_is_refused_while_one_is_in_flight(ros_ctx, udp_por
             time.sleep(0.01)
         assert done_order == ['second', 'first']
         assert not second.result().success and 'upload refused: another upload is in flight' in second.result().message
-        assert not first.result().success and 'no MISSION_REQUEST' in first.result().message
+        assert not first.result().success and 'no HEARTBEAT from vehicle ?/1' in first.result().message
     finally:
         executor.shutdown(timeout_sec=2.0)
         bridge.destroy_node()
