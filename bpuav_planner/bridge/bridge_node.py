@@ -7,7 +7,9 @@ event. ``auto_export``/``auto_upload`` do either on every new path (the upload
 in a worker thread, so the executor keeps spinning). One upload at a time: a
 call while one is in flight is refused at once. Every parameter is
 validated in the on-set callback with the reason from the same checks the
-pure code uses.
+pure code uses. ``finish: return`` asks the planner's ``get_plan`` service for
+the way back (goal to start) on every new path, asynchronously; the mission
+waits for that answer.
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Path
+from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.exceptions import ParameterUninitializedException
@@ -37,6 +40,7 @@ from bpuav_planner.bridge.mission import MissionOptionError, MissionOptions, Pat
 from bpuav_planner.bridge.ros_path import path_to_array, pose_array_to_uhps
 from bpuav_planner.bridge.upload import UploadError, parse_connection, upload_mission
 from bpuav_planner.gis.georef import parse_geo_frame_id
+from bpuav_planner.nodes.topics import GET_PLAN
 from bpuav_planner.nodes.usage import usage, wants_help
 
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
@@ -56,7 +60,8 @@ PARAMETERS = {
     'origin_alt': (488.0, 'map origin (home) altitude, metres AMSL'),
     'autopilot': ('ardupilot', "seq 0 convention: 'ardupilot' (home at seq 0) or 'px4'"),
     'hover_time': (10.0, 'NAV_LOITER_TIME seconds at each UHP hover point (0: none)'),
-    'finish': ('land', "'land' at the goal or 'rtl' (the autopilot's straight return, docs/bridge.md)"),
+    'finish': ('land', "'land' at the goal, 'rtl' (the autopilot's straight return) or 'return' (the way back "
+                       "planned by the planner's get_plan service, docs/bridge.md)"),
     'speed': (10.0, "DO_CHANGE_SPEED and .plan speeds, m/s (the planner's uav_speed), [0.1, 200]"),
     'altitude_frame': ('relative', "'relative' (above home, flat ground), 'terrain' (above terrain, ArduPilot) "
                                    "or 'amsl' (origin_alt + z, flat ground)"),
@@ -76,6 +81,19 @@ PARAMETERS = {
 _PARAMETER_OF = {'alpha_max': 'max_turn_angle_deg', 'beta_max': 'max_climb_angle_deg'}
 
 
+RETURN_TOLERANCE_M = 1.0
+"""How far (horizontally) the planner's way back may start from the goal and end from the start."""
+
+
+def check_return_leg(outbound, back) -> None:
+    """Refuse a way back that does not join the outbound path's goal to its start (a PathError)."""
+    for name, got, want in (('first point', back[0], outbound[-1]), ('last point', back[-1], outbound[0])):
+        off = math.hypot(got[0] - want[0], got[1] - want[1])
+        if off > RETURN_TOLERANCE_M:
+            raise PathError('plan.poses', f'its {name} is {off:.1f} m from the outbound path\'s '
+                            f'{"goal" if name == "first point" else "start"}')
+
+
 class MavlinkBridge(Node):
     """Turns the latest planner path into a mission on request or automatically."""
 
@@ -91,6 +109,11 @@ class MavlinkBridge(Node):
             raise ValueError(f'invalid parameters: {reason}')
         self.add_on_set_parameters_callback(self._on_set)
         self._path = None
+        self._path_msg: Path | None = None
+        # finish 'return': the planner's way back for the current path, or why there is none yet.
+        self._return_path = None
+        self._return_note = 'no path yet'
+        self._return_client = self.create_client(GetPlan, GET_PLAN)
         self._topic_uhps = None
         self._state = {'path_points': '0', 'mission_items': '0', 'last_export': '', 'last_upload': '',
                        'last_upload_ms': '', 'last_error': ''}
@@ -123,8 +146,6 @@ class MavlinkBridge(Node):
             Origin(v['origin_lat'], v['origin_lon'], v['origin_alt'])
         except ValueError as exc:
             return str(exc).replace('origin.', 'origin_')
-        if v['finish'] == 'return':
-            return "finish: 'return' plans a return leg on the planner's scenario; use bpuav-mission --finish return"
         try:
             MavlinkBridge._options(v)
         except MissionOptionError as exc:
@@ -189,14 +210,48 @@ class MavlinkBridge(Node):
             self._path = None
             self._fail('path rejected', exc)
             return
+        self._path_msg = msg
         self._state['path_points'] = str(len(self._path))
         self._publish_status(DiagnosticStatus.OK, f'path with {len(self._path)} points')
+        if self._values()['finish'] == 'return':
+            self._request_return_leg(msg)   # the automatic actions follow its answer
+        else:
+            self._automatic()
+
+    def _automatic(self) -> None:
         v = self._values()
         if v['auto_export']:
             self._export()
         if v['auto_upload']:
             self._worker = threading.Thread(target=self._upload, daemon=True, name='mission_upload')
             self._worker.start()
+
+    def _request_return_leg(self, msg: Path) -> None:
+        """Ask the planner for the way back (outbound goal to start), without blocking the executor."""
+        self._return_path = None
+        if not self._return_client.service_is_ready():
+            self._return_note = f"the planner's {GET_PLAN} service is not available"
+            self._fail('return leg', PathError('finish', self._return_note))
+            return
+        self._return_note = f'requested from the planner ({GET_PLAN})'
+        request = GetPlan.Request(start=msg.poses[-1], goal=msg.poses[0])
+        request.start.header.frame_id = request.goal.header.frame_id = msg.header.frame_id
+        future = self._return_client.call_async(request)
+        future.add_done_callback(lambda done: self._on_return_leg(msg, done))
+
+    def _on_return_leg(self, outbound: Path, future) -> None:
+        if outbound is not self._path_msg:
+            return   # an answer for an older path
+        try:
+            back = path_to_array(future.result().plan, self.get_parameter('frame_id').value)
+            check_return_leg(self._path, back)
+        except PathError as exc:
+            self._return_note = f'the planner gave no usable way back: {exc}'
+            self._fail('return leg', PathError('finish', self._return_note))
+            return
+        self._return_path = back
+        self._publish_status(DiagnosticStatus.OK, f'return leg with {len(back)} points from the planner')
+        self._automatic()
 
     def _on_uhps(self, msg: PoseArray) -> None:
         try:
@@ -214,7 +269,12 @@ class MavlinkBridge(Node):
         # stays the ground level (the node has no terrain).
         geo = parse_geo_frame_id(v['frame_id'], v['origin_alt'])
         origin = geo if geo is not None else (v['origin_lat'], v['origin_lon'], v['origin_alt'])
-        plan = build_mission(self._path, origin, uhps, self._options(v))
+        back = None
+        if v['finish'] == 'return':
+            if self._return_path is None:
+                raise PathError('finish', f"'return' needs the planner's way back: {self._return_note}")
+            back = self._return_path
+        plan = build_mission(self._path, origin, uhps, self._options(v), return_path=back)
         self._state['mission_items'] = str(len(plan.items))
         return plan, v
 

@@ -169,6 +169,54 @@ def test_upload_discovers_a_vehicle_that_is_not_system_1(ros_ctx, executor, make
     assert vehicle.received.wait(2.0)
 
 
+def test_finish_return_flies_the_way_back_the_planner_plans(ros_ctx, executor, tmp_path):
+    """finish 'return': the bridge asks the planner's get_plan for goal -> start and appends that path."""
+    from nav_msgs.srv import GetPlan
+    from node_helpers import SMALL_BUDGET
+
+    from bpuav_planner.bridge.files import write_plan_file
+    from bpuav_planner.nodes.planner_node import PlannerNode
+    from bpuav_planner.nodes.scenario_publisher import ScenarioPublisher
+    for node in (ScenarioPublisher(context=ros_ctx),
+                 PlannerNode(context=ros_ctx, parameter_overrides=[Parameter(k, value=v)
+                                                                   for k, v in SMALL_BUDGET.items()])):
+        executor.add_node(node)
+    bridge = MavlinkBridge(context=ros_ctx, parameter_overrides=[
+        Parameter('finish', value='return'), Parameter('output_dir', value=str(tmp_path / 'bridge')),
+        Parameter('auto_export', value=True)])
+    executor.add_node(bridge)
+    exported = tmp_path / 'bridge' / 'mission.waypoints'
+    assert spin_until(executor, exported.exists, 120.0), bridge._state
+    # The same way back, asked for independently: the planner is deterministic for the same inputs.
+    outbound = bridge._path
+    client = Node('return_client', context=ros_ctx)
+    executor.add_node(client)
+    get_plan = client.create_client(GetPlan, 'get_plan')
+    request = GetPlan.Request(start=bridge._path_msg.poses[-1], goal=bridge._path_msg.poses[0])
+    request.start.header.frame_id = request.goal.header.frame_id = 'map'
+    future = get_plan.call_async(request)
+    assert spin_until(executor, future.done, 60.0)
+    back = np.array([(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in future.result().plan.poses])
+    assert len(back) > 2 and np.hypot(*(back[0, :2] - outbound[-1, :2])) < 1.0
+    np.testing.assert_array_equal(bridge._return_path, back)
+    options = MavlinkBridge._options(bridge._values())
+    want = build_mission(outbound, (47.397742, 8.545594, 488.0), bridge._topic_uhps, options, return_path=back)
+    expected = write_plan_file(want, tmp_path / 'want.waypoints', 'waypoints')
+    assert exported.read_text() == expected.read_text()
+    assert exported.read_text().rstrip().splitlines()[-1].split('\t')[3] == '21'      # ends with NAV_LAND
+
+
+def test_finish_return_without_a_planner_fails_with_the_reason(ros_ctx, executor, tmp_path):
+    h = Harness(ros_ctx, executor, finish='return', output_dir=str(tmp_path))
+    h.publish(PATH)
+    assert spin_until(executor, lambda: h.bridge._path is not None)
+    res = h.call('export_mission')
+    assert not res.success
+    assert "finish: 'return' needs the planner's way back: the planner's get_plan service is not available" \
+        in res.message
+    assert not (tmp_path / 'mission.waypoints').exists()
+
+
 def test_services_fail_cleanly_without_a_path_or_a_vehicle(ros_ctx, executor, udp_port, tmp_path):
     h = Harness(ros_ctx, executor, connection=f'udpout:127.0.0.1:{udp_port}', timeout=0.1, retries=0,
                 output_dir=str(tmp_path))
@@ -211,7 +259,6 @@ def test_auto_export_and_auto_upload_on_every_new_path(ros_ctx, executor, tmp_pa
     ('origin_lat', 91.0, 'origin_lat: must be finite'),
     ('autopilot', 'inav', 'autopilot: must be one of'),
     ('finish', 'hover', 'finish: must be one of'),
-    ('finish', 'return', "finish: 'return' plans a return leg on the planner's scenario"),
     ('target_component', 256, 'target_component: must be in 0..255'),
     ('speed', 0.0, 'speed: must be in'),
     ('altitude_frame', 'agl', 'altitude_frame: must be one of'),
