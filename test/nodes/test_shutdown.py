@@ -82,12 +82,16 @@ def test_signals_at_random_moments_of_plans_always_exit_cleanly(client):
 
 def test_close_cancels_a_running_get_plan(ros_ctx, executor):
     pub = ScenarioPublisher(context=ros_ctx)
-    planner = PlannerNode(context=ros_ctx, parameter_overrides=[Parameter('evaluations', value=4_000_000)])
+    planner = PlannerNode(context=ros_ctx, parameter_overrides=[Parameter(k, value=v) for k, v in SMALL_BUDGET.items()])
     probe = Probe(ros_ctx)
     for n in (pub, planner, probe):
         executor.add_node(n)
     cli = probe.create_client(GetPlan, GET_PLAN)
     assert cli.wait_for_service(timeout_sec=5.0)
+    # Every input is in once a first plan is out (the status says 'planning' for a moment even before
+    # the inputs are complete, when the first of them starts an attempt); then a long budget.
+    assert spin_until(executor, lambda: planner.plans_published == 1)
+    planner.set_parameters([Parameter('evaluations', value=4_000_000)])
     assert spin_until(executor, lambda: planner.status.state == 'planning')
     req = GetPlan.Request(start=encode_pose_stamped(np.array([150.0, 250.0, 0.0]), 'map'),
                           goal=encode_pose_stamped(np.array([4050.0, 4650.0, 0.0]), 'map'))
