@@ -26,7 +26,7 @@ setup(
     license='MIT',
     entry_points={
         'console_scripts': [
-            'planner = bpuav_planner.nodes.planner_node:main',
+            'planner = bpuav_planner.nodes.planner:main',
             'scenario_publisher = bpuav_planner.nodes.scenario_publisher:main',
             'mavlink_bridge = bpuav_planner.bridge.bridge_node:main',
             'bpuav-evaluate = bpuav_planner.model.cli:main',

@@ -23,7 +23,6 @@ polled once per generation) and the worker threads joined before the executor, t
 the context go, so nothing runs a kernel, logs or publishes during rclpy's shutdown.
 """
 import dataclasses
-import signal
 import sys
 import threading
 import time
@@ -57,6 +56,7 @@ from bpuav_planner.nodes.overrides import ParameterConfigError, check_overrides,
 from bpuav_planner.nodes.parameters import NO_REPLAN, SPEC_BY_NAME, SPECS, descriptor, validate
 from bpuav_planner.nodes.replanning import Replanner
 from bpuav_planner.nodes.scenario_publisher import scenario_messages, scenario_meta
+from bpuav_planner.nodes.stop_signals import StopSignals
 from bpuav_planner.nodes.topics import (
     ALTERNATIVES,
     DIAGNOSTICS,
@@ -579,31 +579,11 @@ def spin_until(executor, predicate, timeout: float) -> bool:
     return bool(predicate())
 
 
-class StopSignals:
-    """SIGINT/SIGTERM set :attr:`requested` instead of interrupting whatever the main thread runs.
+def main(args: Optional[Sequence[str]] = None, signals: Optional[StopSignals] = None) -> int:
+    """The planner program (:mod:`bpuav_planner.nodes.planner`); ``--once`` plans once, prints the plan, exits.
 
-    rclpy's own handlers shut the context down from the signal, under running plans and
-    logging threads; here :func:`main` notices the request between two ``spin_once`` calls and
-    shuts down in order (module docstring, Shutdown).
-    """
-
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-    def __init__(self) -> None:
-        self.requested = threading.Event()
-        self._previous = {sig: signal.signal(sig, self._handle) for sig in self.SIGNALS}
-
-    def _handle(self, signum, frame) -> None:
-        self.requested.set()
-
-    def restore(self) -> None:
-        """Put the previous handlers back."""
-        for sig, handler in self._previous.items():
-            signal.signal(sig, handler)
-
-
-def main(args: Optional[Sequence[str]] = None) -> int:
-    """Console script ``planner``; ``--once`` plans once, prints the plan and exits (0 on success).
+    ``signals``: stop handlers installed earlier (by the program, before the heavy imports); None
+    installs them here.
 
     Exit codes: 0 after a plan (``--once``) or a signal, 1 when ``--once`` got no plan, 2 for
     invalid parameters (one line naming the parameter, docs/node.md, Parameters).
@@ -619,7 +599,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     if once and managed:
         print('planner: --once and --lifecycle exclude each other', file=sys.stderr)
         return 2
-    signals = StopSignals()
+    signals = signals or StopSignals()
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node, executor, code = None, None, 0
     try:
@@ -655,4 +635,6 @@ def main(args: Optional[Sequence[str]] = None) -> int:
 
 
 if __name__ == '__main__':
+    # The program proper is bpuav_planner.nodes.planner, which installs the stop handlers before these
+    # imports; run this way, a signal in the first second can be lost inside an import.
     sys.exit(main())

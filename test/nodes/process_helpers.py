@@ -1,4 +1,4 @@
-"""The planner as a separate process (``python -m bpuav_planner.nodes.planner_node``) and a client node for it.
+"""The planner as a separate process (``python -m bpuav_planner.nodes.planner``) and a client node for it.
 
 The process inherits the session's ROS isolation (test/conftest.py). ``cpus`` pins it to that
 many CPUs, so thread pools sized from the CPU count behave as on the 2-core machines the
@@ -32,7 +32,7 @@ def _pin(cpus: int):
 
 def start_planner(params: dict, cpus: int = 2, extra_args=(), stdout=subprocess.DEVNULL) -> subprocess.Popen:
     """The planner process with ``-p name:=value`` for every entry of ``params``."""
-    cmd = [sys.executable, '-m', 'bpuav_planner.nodes.planner_node', *extra_args, '--ros-args']
+    cmd = [sys.executable, '-m', 'bpuav_planner.nodes.planner', *extra_args, '--ros-args']
     for name, value in params.items():
         cmd += ['-p', f'{name}:={str(value).lower() if isinstance(value, bool) else value}']
     return subprocess.Popen(cmd, cwd=ROOT, stdout=stdout, stderr=subprocess.PIPE, text=True,

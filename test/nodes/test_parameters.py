@@ -113,7 +113,7 @@ def test_an_inconsistent_overridden_set_is_refused(ros_ctx):
 def _run_planner(*ros_args, timeout=120):
     import subprocess
     import sys
-    return subprocess.run([sys.executable, '-m', 'bpuav_planner.nodes.planner_node', '--once', '--ros-args',
+    return subprocess.run([sys.executable, '-m', 'bpuav_planner.nodes.planner', '--once', '--ros-args',
                            *ros_args], cwd=CONFIG.parents[1], capture_output=True, text=True, timeout=timeout)
 
 

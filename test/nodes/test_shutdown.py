@@ -61,6 +61,26 @@ def test_a_signal_during_a_long_get_plan_exits_cleanly_within_the_launch_escalat
         stop(proc, signal.SIGKILL)
 
 
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_a_signal_while_the_program_still_imports_is_not_lost(sig):
+    """The program installs its stop handlers before importing rclpy, numpy and numba.
+
+    Before, they came after those imports (about a second here): bench/signal_loop.py found
+    SIGINTs at 0.36 s and 1.1 s raised KeyboardInterrupt inside an import, where it was swallowed,
+    and the planner planned on as if never told to stop; a SIGTERM then killed it (-15).
+    """
+    outcomes = []
+    for delay in (0.5, 0.8, 1.1, 1.4):
+        proc = start_planner(LONG)
+        try:
+            time.sleep(delay)
+            took = stop(proc, sig, timeout=2 * LAUNCH_ESCALATION_S)
+            outcomes.append((delay, proc.returncode, round(took, 2)))
+            assert proc.returncode == 0 and took < LAUNCH_ESCALATION_S, (outcomes, proc.stderr.read()[-2000:])
+        finally:
+            stop(proc, signal.SIGKILL)
+
+
 def test_signals_at_random_moments_of_plans_always_exit_cleanly(client):
     ex, cli = client
     rng = random.Random(12)
