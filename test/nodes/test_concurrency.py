@@ -2,8 +2,9 @@
 
 rclpy's MultiThreadedExecutor re-submits a ready callback on every wake-up while all its
 threads are busy; with two get_plan calls holding both threads of a 2-thread executor, one
-topic message turned that into a busy loop that froze the node for 8-50 s. The bound below
-is a liveness check (each plan takes about 1 s here), not a speed test.
+topic message turned that into a busy loop that froze the node for 8-50 s. The answer-time
+bound below is a liveness check (each plan takes about 1 s here), not a speed test; the busy loop
+itself shows as the main thread's share of the CPU while the plans run.
 """
 import threading
 import time
@@ -22,6 +23,8 @@ from bpuav_planner.nodes.topics import GOAL, LATCHED, SELECT
 from msg_adapters.poses import encode_pose_stamped
 
 ANSWER_BOUND_S = 15.0
+# Most of a core for the executor's own thread is the busy loop, not dispatching 20 messages/s.
+MAIN_THREAD_SHARE = 0.25
 
 
 def _spin_until(ex, pred, timeout):
@@ -80,6 +83,10 @@ def test_two_get_plan_calls_and_a_topic_message_are_all_answered(ros_ctx):
         main_cpu = main_thread_cpu_s(proc.pid) - cpu0
         print(f'answered in {waited:.2f} s; planner main thread used {main_cpu:.2f} s CPU meanwhile')
         assert all_done, f'not all answered within {ANSWER_BOUND_S} s: {f1.done()} {f2.done()} {f3.done()}'
+        # The defect itself: the executor's main thread spinning on the queued message while both plans
+        # run. It took 47 % of the wait on the old executor (1.83 s of 3.91 s) and takes 6 % now
+        # (0.17 s of 3.00 s, the 20 messages/s dispatched once each); a share, so machine speed cancels.
+        assert main_cpu < MAIN_THREAD_SHARE * waited, f'main thread {main_cpu:.2f} s CPU in {waited:.2f} s'
         assert _ends_at(f1.result().plan, (40, 46)) and _ends_at(f2.result().plan, (41, 46)), waited
         assert f3.result().values[0].integer_value == 1
         # The goal message was handled too: it replanned the published path.
