@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Generate the nav2_msgs/action/ComputePathToPose interface (Jazzy's exact fields) with the PyPI
-# rosidl generators and make it importable from .venv/bin/python, with nothing to source
-# (docs/node.md, "Nav2 action"). Called by .ci/setup once .venv is ready.
+# Generate the two Nav2-side interfaces the PyPI wheels lack, with the PyPI rosidl generators, and make
+# them importable from .venv/bin/python, with nothing to source (docs/node.md, "Nav2 action", "Bond"):
+# nav2_msgs/action/ComputePathToPose (Jazzy's exact fields) and bond/msg/Status, the heartbeat
+# lifecycle_manager bonds with. Called by .ci/setup once .venv is ready.
 #
 # Never fails set-up: any failure prints one warning line and exits 0; the planner then does not
 # serve the action and test/nodes/test_compute_path_action.py skips. Idempotent: a stamp in .venv
@@ -20,29 +21,32 @@ py=.venv/bin/python
 ws=$root/build/nav2_msgs
 log=$ws.log
 stamp=.venv/.nav2_msgs.sha256
-warn() { echo "setup: warning: nav2_msgs (the Nav2 ComputePathToPose action) not built: $1; the action tests skip" >&2; }
+warn() { echo "setup: warning: nav2_msgs and bond (the Nav2 action and lifecycle bond) not built: $1; their tests skip" >&2; }
 
 [ -x "$py" ] || { warn "no .venv/bin/python"; exit 0; }
 { read -r site && read -r pyver; } < <("$py" -c "import sys, sysconfig
 print(sysconfig.get_paths()['purelib']); print('%d.%d' % sys.version_info[:2])") || { warn "python failed"; exit 0; }
 pth=$site/bpuav_nav2_msgs.pth
 libs=$site/ros_nav2_msgs.libs
+bond_libs=$site/ros_bond.libs
 pydir=$ws/install/nav2_msgs/lib/python$pyver/site-packages
+bond_pydir=$ws/install/bond/lib/python$pyver/site-packages
 
 if [ "${1:-}" != --build ]; then
   want=$(cat "$script" .ci/requirements-nav2.txt | sha256sum | cut -d' ' -f1)-$pyver-$root
-  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && [ -f "$pth" ] && [ -e "$libs" ] && [ -d "$pydir/nav2_msgs" ]; then
+  if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ] && [ -f "$pth" ] && [ -e "$libs" ] && [ -e "$bond_libs" ] \
+     && [ -d "$pydir/nav2_msgs" ] && [ -d "$bond_pydir/bond" ]; then
     exit 0
   fi
   rm -f "$stamp"
-  echo "setup: generating the nav2_msgs ComputePathToPose interface (about half a minute)"
+  echo "setup: generating the nav2_msgs ComputePathToPose and bond interfaces (about half a minute)"
   mkdir -p "$(dirname "$ws")"
   limit=${NAV2_MSGS_TIMEOUT_S:-240}
   command -v timeout >/dev/null || { warn "no timeout command (coreutils)"; exit 0; }
   timeout -k 10 "$limit" bash "$script" --build >"$log" 2>&1
   rc=$?
   if [ $rc -ne 0 ]; then
-    rm -f "$pth" "$libs"
+    rm -f "$pth" "$libs" "$bond_libs"
     if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then warn "over the ${limit} s time limit (log: $log)"
     else warn "step '$(grep '^nav2_msgs step failed: ' "$log" | tail -1 | cut -d' ' -f4-)' failed (log: $log)"; fi
     exit 0
@@ -56,7 +60,7 @@ set -e
 step() { echo "== $(date +%T) $1"; current=$1; }
 trap 'echo "nav2_msgs step failed: ${current:-start}"' ERR
 unset RMW_IMPLEMENTATION
-rm -f "$pth" "$libs"
+rm -f "$pth" "$libs" "$bond_libs"
 rm -rf "$ws"
 mkdir -p "$ws"
 
@@ -156,6 +160,61 @@ cat > "$src/package.xml" <<'EOF'
 </package>
 EOF
 
+# bond (ros/bond_core, branch ros2 at e6d0fc2, bond 4.0.0): its two messages,
+# verbatim; the type hash and DDS names follow from Status's fields. Nav2's servers and lifecycle_manager
+# heartbeat each other on the topic "bond" with it (docs/node.md, Bond).
+bsrc=$ws/src/bond
+mkdir -p "$bsrc/msg"
+cat > "$bsrc/msg/Status.msg" <<'EOF'
+std_msgs/Header header
+string id  # ID of the bond
+string instance_id  # Unique ID for an individual in a bond
+bool active
+
+# Including the timeouts for the bond makes it easier to debug mis-matches
+# between the two sides.
+float32 heartbeat_timeout
+float32 heartbeat_period
+EOF
+cat > "$bsrc/msg/Constants.msg" <<'EOF'
+float32 DEAD_PUBLISH_PERIOD = 0.05
+float32 DEFAULT_CONNECT_TIMEOUT = 10.0
+float32 DEFAULT_HEARTBEAT_TIMEOUT = 4.0
+float32 DEFAULT_DISCONNECT_TIMEOUT = 2.0
+float32 DEFAULT_HEARTBEAT_PERIOD = 1.0
+
+string DISABLE_HEARTBEAT_TIMEOUT_PARAM=/bond_disable_heartbeat_timeout
+EOF
+cat > "$bsrc/CMakeLists.txt" <<'EOF'
+cmake_minimum_required(VERSION 3.8)
+project(bond)
+find_package(ament_cmake REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(std_msgs REQUIRED)
+rosidl_generate_interfaces(${PROJECT_NAME} "msg/Constants.msg" "msg/Status.msg"
+  DEPENDENCIES std_msgs builtin_interfaces)
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
+EOF
+cat > "$bsrc/package.xml" <<'EOF'
+<?xml version="1.0"?>
+<package format="3">
+  <name>bond</name>
+  <version>4.0.0</version>
+  <description>bond's messages alone, generated for bpuav_planner (docs/node.md, Bond)</description>
+  <maintainer email="none@example.invalid">bpuav_planner</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>builtin_interfaces</depend>
+  <depend>std_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export><build_type>ament_cmake</build_type></export>
+</package>
+EOF
+
 step "colcon build"
 cd "$ws"
 PATH=$prefix/bin:$PATH CMAKE_PREFIX_PATH=$prefix:$ws/stubs AMENT_PREFIX_PATH=$prefix \
@@ -163,10 +222,12 @@ PATH=$prefix/bin:$PATH CMAKE_PREFIX_PATH=$prefix:$ws/stubs AMENT_PREFIX_PATH=$pr
   --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$root/$py"
 cd "$root"
 test -d "$pydir/nav2_msgs/action"
+test -d "$bond_pydir/bond/msg"
 
 step "link the install into .venv"
 ln -sfn "$ws/install/nav2_msgs/lib" "$libs"
-echo "$pydir" > "$pth"
+ln -sfn "$ws/install/bond/lib" "$bond_libs"
+printf '%s\n%s\n' "$pydir" "$bond_pydir" > "$pth"
 
 # A fresh interpreter, as the tests start it: the bootstrapper re-executes it with the libraries
 # on LD_LIBRARY_PATH, so this checks the whole mechanism, typesupport included.
@@ -178,9 +239,12 @@ from rclpy.type_support import check_for_type_support
 check_for_type_support(A)
 import rclpy
 from rclpy.action import ActionClient
+from bond.msg import Status
+check_for_type_support(Status)
 rclpy.init()
 node = rclpy.create_node('nav2_msgs_check')
 ActionClient(node, A, 'compute_path_to_pose').destroy()  # the rmw finds the typesupport libraries
+node.destroy_publisher(node.create_publisher(Status, 'bond', 5))
 node.destroy_node()
 rclpy.shutdown()
-print('nav2_msgs ok:', A)"
+print('nav2_msgs and bond ok:', A, Status)"

@@ -32,4 +32,5 @@
     lateral_step_m: 50.0         # m, metric geometry
     clearance_m: 10.0            # m over every roof, metric geometry
     seeding: uhp_guided          # uhp_guided | random
+    bond_heartbeat_period: 0.1   # bond with Nav2's lifecycle_manager (--lifecycle); 0 = none (read-only)
     latched_poses: true          # false: volatile start/goal/uhps subscriptions (RViz goal tools)

@@ -81,6 +81,9 @@ SPECS = (
               'start and goal cells are exempt)', 0.0, 1000.0),
     ParamSpec('seeding', 'uhp_guided', 'initial population: uhp_guided (smooth paths through the UHPs, climb-'
               'repaired) or random (the reference)', choices=('uhp_guided', 'random')),
+    ParamSpec('bond_heartbeat_period', 0.1, "heartbeat period [s] of the bond with Nav2's lifecycle_manager "
+              '(planner --lifecycle; 0 = no bond, then set the manager\'s bond_timeout to 0)', 0.0, 10.0,
+              read_only=True),
     ParamSpec('latched_poses', True, 'subscribe start/goal/uhps transient_local (false: volatile, which also '
               'accepts volatile publishers such as RViz goal tools)', read_only=True),
 )

@@ -49,6 +49,9 @@ from visualization_msgs.msg import MarkerArray
 from bpuav_planner.algorithms import AlgorithmError
 from bpuav_planner.model import Problem, Scenario, ScenarioError
 from bpuav_planner.nodes import compute_path_action
+from bpuav_planner.nodes.bond import DEFAULT_HEARTBEAT_TIMEOUT_S as BOND_HEARTBEAT_TIMEOUT_S
+from bpuav_planner.nodes.bond import Bond
+from bpuav_planner.nodes.bond import status_type as bond_status_type
 from bpuav_planner.nodes.inputs import InputStore, MissingInputError, check_layer_size
 from bpuav_planner.nodes.layer_decoder import LayerDecoder
 from bpuav_planner.nodes.log_throttle import LogThrottle
@@ -536,6 +539,7 @@ class LifecyclePlannerNode(LifecycleNodeMixin, PlannerNode):
     def __init__(self, node_name: str = 'planner', **kwargs) -> None:
         PlannerNode.__init__(self, node_name, managed=True, **kwargs)
         LifecycleNodeMixin.__init__(self, enable_communication_interface=True)
+        self.bond: Optional[Bond] = None
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._start_interfaces()
@@ -543,9 +547,11 @@ class LifecyclePlannerNode(LifecycleNodeMixin, PlannerNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._activate()
+        self._create_bond()
         return super().on_activate(state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._destroy_bond()
         self._deactivate()
         return super().on_deactivate(state)
 
@@ -554,8 +560,26 @@ class LifecyclePlannerNode(LifecycleNodeMixin, PlannerNode):
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._destroy_bond()
         self._stop_interfaces()
         return TransitionCallbackReturn.SUCCESS
+
+    def _create_bond(self) -> None:
+        """The bond lifecycle_manager waits for after activating this node, as Nav2's servers make it."""
+        period = self.settings.bond_heartbeat_period
+        if period <= 0.0 or self.bond is not None:
+            return
+        if bond_status_type() is None:
+            self.get_logger().warning('no bond to lifecycle_manager: bond.msg is not installed (bash .ci/setup '
+                                      "builds it); set the manager's bond_timeout to 0")
+            return
+        self.bond = Bond(self, self.get_name(), period, BOND_HEARTBEAT_TIMEOUT_S)
+        self.bond.start()
+
+    def _destroy_bond(self) -> None:
+        if self.bond is not None:
+            self.bond.destroy()
+            self.bond = None
 
 
 def print_plan(node: PlannerNode, out=None) -> None:

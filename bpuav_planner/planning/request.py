@@ -56,6 +56,7 @@ class PlannerSettings:
     lateral_step_m: float = 50.0
     clearance_m: float = 10.0
     seeding: str = 'uhp_guided'
+    bond_heartbeat_period: float = 0.1
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'PlannerSettings':
