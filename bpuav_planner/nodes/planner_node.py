@@ -358,6 +358,10 @@ class PlannerNode(Node):
         return request, solve(request.problem, settings, should_stop, warm)
 
     def _plan_started(self, generation: int) -> None:
+        # An incomplete input set ends in MissingInputError at once: that is waiting, not planning.
+        with self._inputs_lock:
+            if self._store.missing():
+                return
         self._set_status(state='planning', generation=generation)
 
     def _publish_plan(self, generation: int, result: tuple) -> None:

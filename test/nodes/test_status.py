@@ -40,6 +40,28 @@ def test_last_error_is_cleared_by_a_good_plan(ros_ctx, executor):
     assert probe.status().last_error == ''
 
 
+def test_status_never_says_planning_while_inputs_are_missing(ros_ctx, executor):
+    """Every input but the UHPs, one by one: the node waits ('idle', naming what is missing), it does not plan.
+
+    Before, each input woke the worker, which announced 'planning' and only then found the set incomplete.
+    """
+    planner, probe = _planner(ros_ctx), Probe(ros_ctx)
+    for n in (planner, probe):
+        executor.add_node(n)
+    scn = default_scenario()
+    msgs = scenario_messages(scn, scenario_meta(scn))
+    pubs = {topic: probe.create_publisher(type(msg), topic, LATCHED) for topic, msg in msgs.items()}
+    for topic, msg in msgs.items():
+        if topic != UHPS:
+            pubs[topic].publish(msg)
+            spin_for(executor, 0.2)
+    assert spin_until(executor, lambda: probe.statuses and 'uhps: not received yet' in probe.status().last_error)
+    assert [s.state for s in probe.statuses if s.state == 'planning'] == []
+    pubs[UHPS].publish(msgs[UHPS])
+    assert spin_until(executor, lambda: probe.statuses and probe.status().state == 'ok')
+    assert 'planning' in [s.state for s in probe.statuses]
+
+
 def test_a_failed_plan_reports_its_own_time_and_evaluations(ros_ctx, executor):
     pub, planner = ScenarioPublisher(context=ros_ctx), _planner(ros_ctx)
     for n in (pub, planner):
