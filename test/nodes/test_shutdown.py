@@ -6,6 +6,8 @@ moments of a plan, where exits with -11 (SIGSEGV) were seen.
 """
 import random
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -13,7 +15,7 @@ import numpy as np
 import pytest
 from nav_msgs.srv import GetPlan
 from node_helpers import SMALL_BUDGET, Probe, spin_until
-from process_helpers import PlannerClient, plan_request, start_planner, stop
+from process_helpers import ROOT, PlannerClient, plan_request, start_planner, stop
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
@@ -79,6 +81,58 @@ def test_a_signal_while_the_program_still_imports_is_not_lost(sig):
             assert proc.returncode == 0 and took < LAUNCH_ESCALATION_S, (outcomes, proc.stderr.read()[-2000:])
         finally:
             stop(proc, signal.SIGKILL)
+
+
+# The planner program with the signal sent from inside the node's construction (its first
+# create_publisher) or from a worker thread about to publish (the replanner's first plan), then
+# 0.3 s of Python before that call goes on.
+SIGNAL_AT = """
+import os, signal, sys, threading, time
+import rclpy
+from rclpy.publisher import Publisher
+from bpuav_planner.nodes import planner_node
+from bpuav_planner.nodes.planner import main
+where, sig = sys.argv[1], getattr(signal, sys.argv[2])
+sent = []
+def signal_here():
+    sent.append(True)
+    os.kill(os.getpid(), sig)
+    time.sleep(0.3)
+    print(where, 'context valid after the signal:', rclpy.ok(), flush=True)   # the program's context is the default one
+create = planner_node.PlannerNode.create_publisher
+def create_publisher(self, *args, **kwargs):
+    if where == 'construction' and not sent:
+        signal_here()
+    return create(self, *args, **kwargs)
+publish = Publisher.publish
+def worker_publish(self, msg):
+    if where == 'worker' and not sent and threading.current_thread() is not threading.main_thread():
+        signal_here()
+    return publish(self, msg)
+planner_node.PlannerNode.create_publisher = create_publisher
+Publisher.publish = worker_publish
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize('where', ['construction', 'worker'])
+@pytest.mark.parametrize('sig', ['SIGTERM', 'SIGINT'])
+def test_a_signal_leaves_the_context_to_the_main_thread(sig, where):
+    """rclpy's own handlers shut every context down from their signal thread (rclpy signal_handler.cpp,
+    ``rclpy::shutdown_contexts`` in the deferred handler), under whatever other threads are doing.
+
+    bench/signal_loop.py caught the old program in that window 5 times in 300 (exit 1, "RCLError: Failed to
+    create publisher: rcl node's context is invalid"); this sends the signal there every time. On the old
+    program the context is gone 0.3 s later in both places: the node's construction fails (exit 1 after a
+    SIGTERM, which raises nothing in Python, so the main thread builds on), and the worker's publish fails
+    ("publisher's context is invalid"). The same shutdown inside an rmw call that had passed rcl's check is
+    the likely source of the rare SIGSEGV. Now the signal only asks the main loop to stop.
+    """
+    proc = subprocess.run([sys.executable, '-c', SIGNAL_AT, where, sig, '--ros-args',
+                           '-p', 'use_default_scenario:=true', '-p', 'evaluations:=3000'],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert f'{where} context valid after the signal: True' in proc.stdout, (proc.stdout, proc.stderr[-2000:])
+    assert proc.returncode == 0 and 'RCLError' not in proc.stderr, proc.stderr[-2000:]
 
 
 def test_signals_at_random_moments_of_plans_always_exit_cleanly(client):
