@@ -31,6 +31,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 
@@ -40,6 +41,7 @@ from bpuav_planner.bridge.mission import MissionOptionError, MissionOptions, Pat
 from bpuav_planner.bridge.ros_path import path_to_array, pose_array_to_uhps
 from bpuav_planner.bridge.upload import UploadError, parse_connection, upload_mission
 from bpuav_planner.gis.georef import parse_geo_frame_id
+from bpuav_planner.nodes.stop_signals import StopSignals
 from bpuav_planner.nodes.topics import GET_PLAN
 from bpuav_planner.nodes.usage import usage, wants_help
 
@@ -339,22 +341,29 @@ def main(args: list[str] | None = None) -> int:
                     [(name, default, text) for name, (default, text) in PARAMETERS.items()]
                     + [('uhps', None, 'UHP positions x0,y0,z0,x1,... (map metres); unset: use the uhps topic')]))
         return 0
-    rclpy.init(args=argv)
-    node = None
+    # Our own stop handlers, not rclpy's: theirs shut the context down from a signal thread, under an
+    # upload still reporting to status (docs/node.md, Shutdown). A signal lets the upload finish and report.
+    signals = StopSignals()
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    node, executor = None, None
     try:
         node = MavlinkBridge()
         executor = MultiThreadedExecutor(num_threads=2)
         executor.add_node(node)
-        executor.spin()
+        while not signals.requested.is_set() and rclpy.ok(context=node.context):
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:   # a parameter rejected at start-up
         print(f'mavlink_bridge: {exc}', file=sys.stderr)
         return 2
     finally:
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        signals.restore()
     return 0
 
 

@@ -1,6 +1,9 @@
 """The mavlink_bridge node in-process: latched path in, Trigger services, parameters, status."""
 import json
 import os
+import pathlib
+import subprocess
+import sys
 import threading
 import time
 
@@ -338,3 +341,47 @@ def test_a_second_upload_call_is_refused_while_one_is_in_flight(ros_ctx, udp_por
         executor.shutdown(timeout_sec=2.0)
         bridge.destroy_node()
         client_node.destroy_node()
+
+
+# The bridge program with the signal sent as an automatic upload starts, then 0.3 s before it goes on.
+SIGNAL_DURING_UPLOAD = """
+import os, signal, sys, time
+from bpuav_planner.bridge import bridge_node
+upload = bridge_node.upload_mission
+def signalled_upload(*args, **kwargs):
+    os.kill(os.getpid(), getattr(signal, sys.argv[1]))
+    time.sleep(0.3)
+    return upload(*args, **kwargs)
+bridge_node.upload_mission = signalled_upload
+sys.exit(bridge_node.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
+def test_a_signal_during_an_upload_lets_it_finish_and_report(ros_ctx, executor, mavsdk_vehicle, sig):
+    """With rclpy's handlers the context went down from their signal thread (rclpy signal_handler.cpp,
+    ``shutdown_contexts``) while the upload ran on: the vehicle got its mission, but the upload's report
+    failed ("RCLError: Failed to publish: publisher's context is invalid") and was lost. Now the program
+    stops after the upload, which reports on status, and exits with 0."""
+    node = Node('signal_tester', context=ros_ctx)
+    statuses = []
+    node.create_subscription(DiagnosticArray, '/mavlink_bridge/status', statuses.append, 10)
+    path_pub = node.create_publisher(Path, 'path', LATCHED)
+    executor.add_node(node)
+    path_pub.publish(path_msg(PATH))
+    root = pathlib.Path(__file__).resolve().parents[2]
+    proc = subprocess.Popen([sys.executable, '-c', SIGNAL_DURING_UPLOAD, sig, '--ros-args',
+                             '-p', f'connection:=udpout:127.0.0.1:{mavsdk_vehicle.port}', '-p', 'auto_upload:=true',
+                             '-p', 'autopilot:=px4', '-p', 'timeout:=0.5'],
+                            cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert spin_until(executor, lambda: proc.poll() is not None, 60.0)
+        assert spin_until(executor, lambda: any('uploaded 8 items' in m.status[0].message for m in statuses), 5.0), \
+            proc.stderr.read()[-2000:]
+        stderr = proc.stderr.read()
+        assert proc.returncode == 0 and 'RCLError' not in stderr and 'Traceback' not in stderr, stderr[-2000:]
+        assert mavsdk_vehicle.received.is_set() and len(mavsdk_vehicle.items) == 8
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
