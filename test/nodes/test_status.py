@@ -22,7 +22,11 @@ def _planner(ctx, **params):
                                                          for k, v in {**SMALL_BUDGET, **params}.items()])
 
 
-def test_last_error_is_cleared_by_a_good_plan(ros_ctx, executor):
+def _all_inputs_but_the_uhps(ros_ctx, executor, pause_s: float = 0.0):
+    """A planner and a probe publishing the default scenario's inputs but the UHPs (``pause_s`` between them).
+
+    Returns the planner, the probe, and a function that publishes the UHPs.
+    """
     planner, probe = _planner(ros_ctx), Probe(ros_ctx)
     for n in (planner, probe):
         executor.add_node(n)
@@ -32,8 +36,14 @@ def test_last_error_is_cleared_by_a_good_plan(ros_ctx, executor):
     for topic, msg in msgs.items():
         if topic != UHPS:
             pubs[topic].publish(msg)
+            spin_for(executor, pause_s)
+    return planner, probe, lambda: pubs[UHPS].publish(msgs[UHPS])
+
+
+def test_last_error_is_cleared_by_a_good_plan(ros_ctx, executor):
+    planner, probe, publish_uhps = _all_inputs_but_the_uhps(ros_ctx, executor)
     assert spin_until(executor, lambda: 'uhps: not received yet' in planner.status.last_error)
-    pubs[UHPS].publish(msgs[UHPS])
+    publish_uhps()
     assert spin_until(executor, lambda: planner.status.state == 'ok')
     assert planner.status.last_error == ''
     assert spin_until(executor, lambda: probe.statuses and probe.status().state == 'ok')
@@ -45,19 +55,10 @@ def test_status_never_says_planning_while_inputs_are_missing(ros_ctx, executor):
 
     Before, each input woke the worker, which announced 'planning' and only then found the set incomplete.
     """
-    planner, probe = _planner(ros_ctx), Probe(ros_ctx)
-    for n in (planner, probe):
-        executor.add_node(n)
-    scn = default_scenario()
-    msgs = scenario_messages(scn, scenario_meta(scn))
-    pubs = {topic: probe.create_publisher(type(msg), topic, LATCHED) for topic, msg in msgs.items()}
-    for topic, msg in msgs.items():
-        if topic != UHPS:
-            pubs[topic].publish(msg)
-            spin_for(executor, 0.2)
+    planner, probe, publish_uhps = _all_inputs_but_the_uhps(ros_ctx, executor, pause_s=0.2)
     assert spin_until(executor, lambda: probe.statuses and 'uhps: not received yet' in probe.status().last_error)
     assert [s.state for s in probe.statuses if s.state == 'planning'] == []
-    pubs[UHPS].publish(msgs[UHPS])
+    publish_uhps()
     assert spin_until(executor, lambda: probe.statuses and probe.status().state == 'ok')
     assert 'planning' in [s.state for s in probe.statuses]
 
