@@ -26,6 +26,7 @@ from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
@@ -84,6 +85,8 @@ _PARAMETER_OF = {'alpha_max': 'max_turn_angle_deg', 'beta_max': 'max_climb_angle
 
 
 RETURN_TOLERANCE_M = 1.0
+# How long destroy_node waits for the subscribers to acknowledge the last status.
+STATUS_ACK_TIMEOUT_S = 1.0
 """How far (horizontally) the planner's way back may start from the goal and end from the start."""
 
 
@@ -315,13 +318,18 @@ class MavlinkBridge(Node):
                    f'({report.retransmissions} retransmissions'
                    f'{", verified, " + report.normalisation if report.verified else ""})')
         self._publish_status(DiagnosticStatus.OK, message)
+        self.get_logger().info(message)
         return True, message
 
     def destroy_node(self) -> None:
-        """Let a running automatic upload finish (it is bounded by timeout × retries) before going."""
+        """Let a running automatic upload finish (it is bounded by timeout × retries) and its report reach
+        the status subscribers before going."""
         worker = getattr(self, '_worker', None)
         if worker is not None and worker is not threading.current_thread():
             worker.join()
+        if getattr(self, '_status_pub', None) is not None and rclpy.ok(context=self.context):
+            # A reliable publisher destroyed at once can drop a sample still in flight.
+            self._status_pub.wait_for_all_acked(Duration(seconds=STATUS_ACK_TIMEOUT_S))
         super().destroy_node()
 
     def _srv_export(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

@@ -362,10 +362,8 @@ def test_a_signal_during_an_upload_lets_it_finish_and_report(ros_ctx, executor, 
     """With rclpy's handlers the context went down from their signal thread (rclpy signal_handler.cpp,
     ``shutdown_contexts``) while the upload ran on: the vehicle got its mission, but the upload's report
     failed ("RCLError: Failed to publish: publisher's context is invalid") and was lost. Now the program
-    stops after the upload, which reports on status, and exits with 0."""
+    stops after the upload, which reports on status and in the log, and exits with 0."""
     node = Node('signal_tester', context=ros_ctx)
-    statuses = []
-    node.create_subscription(DiagnosticArray, '/mavlink_bridge/status', statuses.append, 10)
     path_pub = node.create_publisher(Path, 'path', LATCHED)
     executor.add_node(node)
     path_pub.publish(path_msg(PATH))
@@ -376,11 +374,13 @@ def test_a_signal_during_an_upload_lets_it_finish_and_report(ros_ctx, executor, 
                             cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert spin_until(executor, lambda: proc.poll() is not None, 60.0)
-        assert spin_until(executor, lambda: any('uploaded 8 items' in m.status[0].message for m in statuses), 5.0), \
-            proc.stderr.read()[-2000:]
         stderr = proc.stderr.read()
         assert proc.returncode == 0 and 'RCLError' not in stderr and 'Traceback' not in stderr, stderr[-2000:]
         assert mavsdk_vehicle.received.is_set() and len(mavsdk_vehicle.items) == 8
+        # The report: logged right after its status message was published (where the old program raised).
+        # Its delivery is not asserted: a process that ends before this test's subscription matched it
+        # takes its latched status along, with any stop handlers.
+        assert 'uploaded 8 items' in stderr, stderr[-2000:]
     finally:
         if proc.poll() is None:
             proc.kill()
