@@ -38,7 +38,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
-from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSPolicyKind
@@ -49,9 +48,6 @@ from visualization_msgs.msg import MarkerArray
 from bpuav_planner.algorithms import AlgorithmError
 from bpuav_planner.model import Problem, Scenario, ScenarioError
 from bpuav_planner.nodes import compute_path_action
-from bpuav_planner.nodes.bond import DEFAULT_HEARTBEAT_TIMEOUT_S as BOND_HEARTBEAT_TIMEOUT_S
-from bpuav_planner.nodes.bond import Bond
-from bpuav_planner.nodes.bond import status_type as bond_status_type
 from bpuav_planner.nodes.inputs import InputStore, MissingInputError, check_layer_size
 from bpuav_planner.nodes.layer_decoder import LayerDecoder
 from bpuav_planner.nodes.log_throttle import LogThrottle
@@ -128,7 +124,7 @@ class PlannerNode(Node):
     """The biparty UAV path planner node (module docstring)."""
 
     def __init__(self, node_name: str = 'planner', managed: bool = False, **kwargs) -> None:
-        """``managed``: leave configure/activate to :class:`LifecyclePlannerNode` (docs/node.md, Lifecycle)."""
+        """``managed``: leave configure/activate to the lifecycle node (docs/node.md, Lifecycle)."""
         Node.__init__(self, node_name, **kwargs)
         self._state_lock = threading.RLock()
         self._inputs_lock = threading.Lock()
@@ -531,61 +527,6 @@ class PlannerNode(Node):
         super().destroy_node()
 
 
-class LifecyclePlannerNode(LifecycleNodeMixin, PlannerNode):
-    """The planner as a managed node that ``lifecycle_manager`` can drive (docs/node.md, Lifecycle).
-
-    unconfigured: parameters only; configure: topics, service and worker threads (inputs are
-    taken); activate: plans and get_plan; deactivate: the running plan is cancelled, inputs still
-    taken, get_plan refused as inactive; cleanup: everything but the parameters destroyed;
-    shutdown: as cleanup, from any state.
-    """
-
-    def __init__(self, node_name: str = 'planner', **kwargs) -> None:
-        PlannerNode.__init__(self, node_name, managed=True, **kwargs)
-        LifecycleNodeMixin.__init__(self, enable_communication_interface=True)
-        self.bond: Optional[Bond] = None
-
-    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._start_interfaces()
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._activate()
-        self._create_bond()
-        return super().on_activate(state)
-
-    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._destroy_bond()
-        self._deactivate()
-        return super().on_deactivate(state)
-
-    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._stop_interfaces()
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self._destroy_bond()
-        self._stop_interfaces()
-        return TransitionCallbackReturn.SUCCESS
-
-    def _create_bond(self) -> None:
-        """The bond lifecycle_manager waits for after activating this node, as Nav2's servers make it."""
-        period = self.settings.bond_heartbeat_period
-        if period <= 0.0 or self.bond is not None:
-            return
-        if bond_status_type() is None:
-            self.get_logger().warning('no bond to lifecycle_manager: bond.msg is not installed (bash .ci/setup '
-                                      "builds it); set the manager's bond_timeout to 0")
-            return
-        self.bond = Bond(self, self.get_name(), period, BOND_HEARTBEAT_TIMEOUT_S)
-        self.bond.start()
-
-    def _destroy_bond(self) -> None:
-        if self.bond is not None:
-            self.bond.destroy()
-            self.bond = None
-
-
 def print_plan(node: PlannerNode, out=None) -> None:
     """The published compromise path (map frame) and the table of alternatives (to ``out``, default stdout)."""
     out = sys.stdout if out is None else out
@@ -631,7 +572,11 @@ def main(args: Optional[Sequence[str]] = None, signals: Optional[StopSignals] = 
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node, executor, code = None, None, 0
     try:
-        node = LifecyclePlannerNode() if managed else PlannerNode()
+        if managed:
+            from bpuav_planner.nodes.lifecycle_planner import LifecyclePlannerNode  # it builds on PlannerNode
+            node = LifecyclePlannerNode()
+        else:
+            node = PlannerNode()
         executor = make_executor(node)
         executor.add_node(node)
         stop = signals.requested.is_set

@@ -32,7 +32,7 @@ from bpuav_planner.nodes.bond import (
     WAITING,
     BondStateMachine,
 )
-from bpuav_planner.nodes.planner_node import LifecyclePlannerNode
+from bpuav_planner.nodes.lifecycle_planner import LifecyclePlannerNode
 
 Status = bond_module.status_type()
 needs_bond = pytest.mark.skipif(Status is None, reason='bond.msg not built in this environment (bash .ci/setup '

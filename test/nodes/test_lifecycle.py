@@ -7,7 +7,7 @@ from nav_msgs.srv import GetPlan
 from node_helpers import SMALL_BUDGET, Probe, spin_for, spin_until
 from rclpy.parameter import Parameter
 
-from bpuav_planner.nodes.planner_node import LifecyclePlannerNode
+from bpuav_planner.nodes.lifecycle_planner import LifecyclePlannerNode
 from bpuav_planner.nodes.scenario_publisher import ScenarioPublisher
 from bpuav_planner.nodes.topics import GET_PLAN, GOAL, LATCHED
 from msg_adapters.poses import encode_pose_stamped
