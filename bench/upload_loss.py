@@ -4,7 +4,7 @@
                                           [--vehicles ardupilot px4 mavsdk] [--timeout 1.0] [--retries 3]
 
 Each run starts a fresh vehicle (the ArduPilot or PX4 emulation of
-test/bridge/vehicles.py, or MAVSDK's MissionRawServer), puts a seeded
+test/bridge/ardupilot_vehicle.py / px4_vehicle.py, or MAVSDK's MissionRawServer), puts a seeded
 RandomLossRelay in front of it (the same loss in both directions, every
 datagram, heartbeats included; seed = run number), and uploads a 51-item
 mission with the CLI's defaults (discovery, timeout 1 s, 3 retries). A run
@@ -29,7 +29,9 @@ sys.path.insert(0, str(ROOT / 'test' / 'bridge'))
 os.environ.setdefault('MAVLINK20', '1')
 
 import numpy as np  # noqa: E402
-from vehicles import ArduPilotVehicle, Px4Vehicle, RandomLossRelay  # noqa: E402
+from ardupilot_vehicle import ArduPilotVehicle  # noqa: E402
+from px4_vehicle import Px4Vehicle  # noqa: E402
+from relays import RandomLossRelay  # noqa: E402
 
 from bpuav_planner.bridge.mission import MissionOptions, build_mission  # noqa: E402
 from bpuav_planner.bridge.upload import UploadError, upload_mission  # noqa: E402

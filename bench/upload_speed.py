@@ -12,7 +12,8 @@ import time
 os.environ.setdefault("MAVLINK20", "1")
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / 'test' / 'bridge'))
 import numpy as np
-from conftest import LossyRelay, MavsdkVehicle
+from conftest import MavsdkVehicle
+from relays import LossyRelay
 
 from bpuav_planner.bridge.files import write_mission_file
 from bpuav_planner.bridge.mission import MissionOptions, build_mission

@@ -38,9 +38,10 @@ from std_srvs.srv import Trigger
 
 from bpuav_planner.bridge.files import FILE_FORMATS, write_plan_file
 from bpuav_planner.bridge.geodesy import Origin
+from bpuav_planner.bridge.link_settings import parse_connection
 from bpuav_planner.bridge.mission import MissionOptionError, MissionOptions, PathError, build_mission, validate_uhps
 from bpuav_planner.bridge.ros_path import path_to_array, pose_array_to_uhps
-from bpuav_planner.bridge.upload import UploadError, parse_connection, upload_mission
+from bpuav_planner.bridge.upload import UploadError, upload_mission
 from bpuav_planner.gis.georef import parse_geo_frame_id
 from bpuav_planner.nodes.stop_signals import StopSignals
 from bpuav_planner.nodes.topics import GET_PLAN

@@ -15,6 +15,7 @@ import math
 import sys
 
 from bpuav_planner.bridge.files import FILE_FORMATS, write_plan_file
+from bpuav_planner.bridge.link_settings import check_target, parse_connection
 from bpuav_planner.bridge.mission import (
     ALTITUDE_FRAMES,
     AUTOPILOTS,
@@ -107,7 +108,6 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     try:
         if args.upload:
-            from bpuav_planner.bridge.upload import check_target, parse_connection  # pymavlink only when uploading
             parse_connection(args.upload)
             check_target(args.target_system, args.target_component)
             if not (args.timeout > 0.0 and math.isfinite(args.timeout)):

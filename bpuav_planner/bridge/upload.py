@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -41,6 +40,7 @@ os.environ['MAVLINK20'] = '1'  # before mavutil picks its dialect: MAVLink 2 car
 import numpy as np  # noqa: E402
 from pymavlink import mavutil  # noqa: E402
 
+from bpuav_planner.bridge.link_settings import UploadSettingError, check_target, parse_connection  # noqa: E402
 from bpuav_planner.bridge.mission import FILE_FRAME, MissionItem, MissionPlan  # noqa: E402
 from bpuav_planner.bridge.readback import DESCRIPTION, normalisation_for, readback_matches  # noqa: E402
 
@@ -53,33 +53,12 @@ M = mavutil.mavlink
 GCS_SYSTEM = 255
 GCS_COMPONENT = M.MAV_COMP_ID_MISSIONPLANNER
 _HEARTBEAT_PERIOD = 1.0
-_CONNECTION_RE = re.compile(r'^(udpin|udpout|tcp|tcpin):([A-Za-z0-9.\-]+):(\d{1,5})$')
-_SERIAL_RE = re.compile(r'^(?:serial:)?(/dev/[^\s:]+|COM\d+)(?::(\d+))?$')
 _MAVLINK2_MAGIC = 0xFD
 #: MAV_AUTOPILOT values whose mission server checks each item's seq (ArduPilot, PX4).
 _SEQ_CHECKED = (M.MAV_AUTOPILOT_ARDUPILOTMEGA, M.MAV_AUTOPILOT_PX4)
 #: Resend interval for an unanswered item to a seq-checking server, and for download requests
 #: (MAVSDK's server gives up an outgoing transfer when no request follows an item within 0.5 s).
 _RESEND_INTERVAL = 0.25
-
-
-class ConnectionStringError(ValueError):
-    """The connection string is not one of the supported forms; names the field and the reason."""
-
-    def __init__(self, value: str, reason: str):
-        super().__init__(f'connection: {reason} (got {value!r}); expected udpin:HOST:PORT, udpout:HOST:PORT, '
-                         'tcp:HOST:PORT, tcpin:HOST:PORT or serial:DEVICE[:BAUD]')
-        self.field = 'connection'
-        self.reason = reason
-
-
-class UploadSettingError(ValueError):
-    """A link setting or the item list is unusable; the message names the field and the reason."""
-
-    def __init__(self, field: str, reason: str):
-        super().__init__(f'{field}: {reason}')
-        self.field = field
-        self.reason = reason
 
 
 class UploadError(RuntimeError):
@@ -167,30 +146,6 @@ class UploadReport:
     normalisation: str = ''
     vehicle: str = ''
     restarts: int = 0
-
-
-def parse_connection(connection: str) -> tuple[str, str, int]:
-    """Validate a connection string -> (kind, mavutil device, baud); kind is udpin/udpout/tcp/tcpin/serial."""
-    if not isinstance(connection, str) or not connection:
-        raise ConnectionStringError(str(connection), 'empty')
-    net = _CONNECTION_RE.match(connection)
-    if net:
-        if not 0 < int(net.group(3)) < 65536:
-            raise ConnectionStringError(connection, f'port {net.group(3)} out of 1..65535')
-        return net.group(1), connection, 0
-    serial = _SERIAL_RE.match(connection)
-    if serial:
-        return 'serial', serial.group(1), int(serial.group(2) or 57600)
-    raise ConnectionStringError(connection, 'unsupported form')
-
-
-def check_target(target_system: int | None, target_component: int | None) -> None:
-    """UploadSettingError unless system is None (discover) or 1..255 and component None or 0..255 (0 = any)."""
-    for name, value, low in (('target_system', target_system, 1), ('target_component', target_component, 0)):
-        if value is None:
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value <= 255:
-            raise UploadSettingError(name, f'must be an integer in {low}..255, got {value!r}')
 
 
 def _floats_equal(a: float, b: float) -> bool:

@@ -14,7 +14,7 @@ from collections import defaultdict
 import numpy as np
 
 from bpuav_planner.algorithms import ALGORITHMS, LABELS
-from bpuav_planner.metrics import mean_hv, min_hv, party_hypervolumes
+from bpuav_planner.metrics import mean_of_parties, min_of_parties, party_hypervolumes
 
 INFEASIBLE = 1e15
 """Objective values above this come from the ``cv·1e32`` penalty (docs/model.md §4.2)."""
@@ -51,8 +51,8 @@ def scores(records: list, feasible_only: bool = False) -> dict:
                 continue
         for a, S in sets.items():
             hv = party_hypervolumes(S, ref, pc)
-            out[(case, a)]['meanHV'].append(mean_hv(S, ref, pc))
-            out[(case, a)]['minHV'].append(min_hv(S, ref, pc))
+            out[(case, a)]['meanHV'].append(mean_of_parties(hv))
+            out[(case, a)]['minHV'].append(min_of_parties(hv))
             out[(case, a)]['sumHV'].append(float(hv.sum()))
     result = dict(out)
     result['infeasible_refs'] = dict(infeasible)

@@ -167,11 +167,20 @@ def party_hypervolumes(S: ArrayLike, Ref: ArrayLike, party_columns: PartyColumns
 def mean_hv(S: ArrayLike, Ref: ArrayLike, party_columns: PartyColumns,
             zero_range: str = 'zero') -> float:
     """The paper's meanHV: mean over the parties of :func:`party_hypervolumes` (docs/switches.md §9.5 M1)."""
-    return float(np.mean(party_hypervolumes(S, Ref, party_columns, zero_range)))
+    return mean_of_parties(party_hypervolumes(S, Ref, party_columns, zero_range))
 
 
 def min_hv(S: ArrayLike, Ref: ArrayLike, party_columns: PartyColumns,
            zero_range: str = 'zero') -> float:
     """The code's ``MPHV``: ``min(1, HV_0, ..., HV_{K-1})``, NaN ignored like MATLAB (docs/algorithms.md §7.3)."""
-    hv = party_hypervolumes(S, Ref, party_columns, zero_range)
+    return min_of_parties(party_hypervolumes(S, Ref, party_columns, zero_range))
+
+
+def mean_of_parties(hv: np.ndarray) -> float:
+    """meanHV from the parties' HVs already computed (a table scores one set three ways from one ``hv``)."""
+    return float(np.mean(hv))
+
+
+def min_of_parties(hv: np.ndarray) -> float:
+    """MPHV from the parties' HVs already computed: ``min(1, hv...)``, NaN ignored."""
     return float(np.nanmin(np.append(hv, 1.0)))

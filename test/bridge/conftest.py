@@ -1,34 +1,24 @@
 """MAVLink peers for the bridge tests: MAVSDK's MissionRawServer (a real vehicle-side
 implementation), a small pymavlink fake vehicle for faults MAVSDK cannot produce
-(error ACKs, out-of-range requests), and a lossy UDP relay. Loopback only."""
+(error ACKs, out-of-range requests), and the relay fixture (relays.py). Loopback only."""
 import os
 import pathlib
-import select
-import socket
 import sys
 import threading
 import time
 
 os.environ.setdefault('MAVLINK20', '1')
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))   # vehicles.py, imported by name
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))   # the vehicles and relays here, imported by name
 
 import pytest  # noqa: E402
 from mavsdk import ComponentType, Configuration, Mavsdk, log_subscribe  # noqa: E402
 from mavsdk.plugins.mission_raw_server import MissionRawServer  # noqa: E402
 from pymavlink import mavutil  # noqa: E402
+from relays import LossyRelay  # noqa: E402
+from vehicle_server import free_udp_port  # noqa: E402
 
 log_subscribe(lambda level, msg, f, line: True)  # keep MAVSDK's coloured log off the test output
 M = mavutil.mavlink
-#: MAVLink message ids of the mission protocol (COUNT, REQUEST_INT, ITEM_INT, ACK, ...).
-MISSION_IDS = {39, 40, 43, 44, 47, 51, 73}
-
-
-def free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(('127.0.0.1', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 @pytest.fixture
@@ -173,62 +163,6 @@ def fake_vehicle():
     yield make
     for vehicle in made:
         vehicle.close()
-
-
-def _mavlink2_msgid(packet: bytes) -> int:
-    return packet[7] | packet[8] << 8 | packet[9] << 16 if len(packet) > 10 and packet[0] == 0xFD else -1
-
-
-class LossyRelay(threading.Thread):
-    """UDP relay GCS <-> vehicle on 127.0.0.1 that drops mission packets by a fixed rule.
-
-    Packet k (1-based, counted per direction over mission-protocol packets
-    only, so heartbeat timing does not shift the count) is dropped when
-    ``k % period == phase``: a deterministic fraction 1/period. The thread
-    stops when closed and every wait is bounded by a 20 ms select.
-    """
-
-    def __init__(self, vehicle_port, period=4, phase=2):
-        super().__init__(daemon=True)
-        self.vehicle = ('127.0.0.1', vehicle_port)
-        self.period, self.phase = period, phase
-        self.front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.front.bind(('127.0.0.1', 0))
-        self.port = self.front.getsockname()[1]
-        self.back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.back.bind(('127.0.0.1', 0))
-        self.gcs = None
-        self.counts = {'up': 0, 'down': 0}
-        self.dropped = {'up': 0, 'down': 0}
-        self.stop = threading.Event()
-        self.start()
-
-    def _drop(self, direction, packet):
-        if _mavlink2_msgid(packet) not in MISSION_IDS:
-            return False
-        self.counts[direction] += 1
-        if self.counts[direction] % self.period == self.phase:
-            self.dropped[direction] += 1
-            return True
-        return False
-
-    def run(self):
-        while not self.stop.is_set():
-            ready, _, _ = select.select([self.front, self.back], [], [], 0.02)
-            for sock in ready:
-                packet, addr = sock.recvfrom(65536)
-                if sock is self.front:
-                    self.gcs = addr
-                    if not self._drop('up', packet):
-                        self.back.sendto(packet, self.vehicle)
-                elif self.gcs is not None and not self._drop('down', packet):
-                    self.front.sendto(packet, self.gcs)
-
-    def close(self):
-        self.stop.set()
-        self.join(2.0)
-        self.front.close()
-        self.back.close()
 
 
 @pytest.fixture

@@ -1,19 +1,22 @@
-"""The upload against emulated ArduPilot and PX4 mission servers (vehicles.py) and MAVSDK's MissionRawServer:
-lost and duplicated packets, the lost final ACK, read-back normalisation, discovery, and seeded random loss."""
+"""The upload against emulated ArduPilot and PX4 mission servers (ardupilot_vehicle.py, px4_vehicle.py) and
+MAVSDK's MissionRawServer: lost and duplicated packets, the lost final ACK, read-back normalisation,
+discovery, and seeded random loss."""
 import math
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from ardupilot_vehicle import ArduPilotVehicle
+from px4_vehicle import Px4Vehicle
 from pymavlink import mavutil
-from vehicles import ArduPilotVehicle, DropRelay, Px4Vehicle, RandomLossRelay
+from relays import DropRelay, RandomLossRelay
 
 from bpuav_planner.bridge.geodesy import Origin
+from bpuav_planner.bridge.link_settings import UploadSettingError
 from bpuav_planner.bridge.mission import MavCmd, MissionOptions, build_mission
 from bpuav_planner.bridge.upload import (
     MissionLink,
     MissionOutcomeUnknown,
-    UploadSettingError,
     VehicleNotFound,
     VerificationError,
     items_match,

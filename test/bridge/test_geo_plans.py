@@ -5,8 +5,9 @@ import math
 
 import numpy as np
 import pytest
+from ardupilot_vehicle import ArduPilotVehicle
+from px4_vehicle import Px4Vehicle
 from pyproj import Geod, Transformer
-from vehicles import ArduPilotVehicle, Px4Vehicle
 
 from bpuav_planner.bridge.cli import main
 from bpuav_planner.bridge.geodesy import Origin, enu_to_geodetic

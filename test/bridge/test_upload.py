@@ -9,13 +9,11 @@ from pymavlink import mavutil
 from bpuav_planner.bridge.geodesy import Origin
 from bpuav_planner.bridge.mission import MissionItem, MissionOptions, build_mission
 from bpuav_planner.bridge.upload import (
-    ConnectionStringError,
     MissionLink,
     MissionTimeout,
     UploadError,
     VerificationError,
     items_match,
-    parse_connection,
     upload_mission,
     verify_mission,
 )
@@ -110,20 +108,3 @@ def test_verify_mission_compares_everything_but_the_home_slot():
     assert issubclass(VerificationError, UploadError)
     nan_item = plan.items[1]
     assert math.isnan(nan_item.param4) and items_match(nan_item, nan_item)
-
-
-@pytest.mark.parametrize('text, kind', [('udpin:0.0.0.0:14550', 'udpin'), ('udpout:127.0.0.1:14550', 'udpout'),
-                                        ('tcp:localhost:5760', 'tcp'), ('tcpin:127.0.0.1:5760', 'tcpin'),
-                                        ('serial:/dev/ttyUSB0:921600', 'serial'), ('/dev/ttyACM0', 'serial')])
-def test_connection_strings(text, kind):
-    assert parse_connection(text)[0] == kind
-    if kind == 'serial':
-        assert parse_connection(text)[1].startswith('/dev/tty')
-
-
-@pytest.mark.parametrize('text', ['', 'udp:1.2.3.4', 'udpin:127.0.0.1:70000', 'http://x', '/dev/ttyUSB0:fast',
-                                  'udpout:127.0.0.1:'])
-def test_bad_connection_strings_are_named_errors(text):
-    with pytest.raises(ConnectionStringError, match='^connection:') as info:
-        parse_connection(text)
-    assert isinstance(info.value, ValueError)

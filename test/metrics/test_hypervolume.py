@@ -5,7 +5,16 @@ import numpy as np
 import pytest
 from pymoo.indicators.hv import HV as PymooHV
 
-from bpuav_planner.metrics import hypervolume, hypervolume_2d, mean_hv, min_hv, normalised_hv, party_hypervolumes
+from bpuav_planner.metrics import (
+    hypervolume,
+    hypervolume_2d,
+    mean_hv,
+    mean_of_parties,
+    min_hv,
+    min_of_parties,
+    normalised_hv,
+    party_hypervolumes,
+)
 from bpuav_planner.ops import OpsInputError
 
 
@@ -86,6 +95,10 @@ def test_mean_and_min_over_parties():
     hv = party_hypervolumes(S, Ref, ((0, 1), (2, 3)))
     assert mean_hv(S, Ref, ((0, 1), (2, 3))) == pytest.approx(hv.mean(), abs=1e-15)
     assert min_hv(S, Ref, ((0, 1), (2, 3))) == min(1.0, hv.min())
+    # the table's path: both scores from the one hv array, equal to the functions that recompute it
+    assert mean_of_parties(hv) == mean_hv(S, Ref, ((0, 1), (2, 3)))
+    assert min_of_parties(hv) == min_hv(S, Ref, ((0, 1), (2, 3)))
+    assert min_of_parties(np.array([np.nan, 0.25])) == 0.25 and min_of_parties(np.array([np.nan, np.nan])) == 1.0
 
 
 def test_rejects_bad_input():

@@ -1,0 +1,251 @@
+"""PX4's mission server, emulated from its public source (main), cited function by function.
+
+Source: ``src/modules/mavlink/mavlink_mission.cpp`` (``MavlinkMissionManager``). The storage
+conversions are written out here apart from ``bpuav_planner/bridge/readback.py``, so a
+verification test compares two independent readings.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from vehicle_server import M, MissionServer, f32
+
+
+@dataclass
+class Px4Item:
+    """struct mission_item_s, reduced to the fields the bridge's commands touch."""
+
+    nav_cmd: int
+    frame: int
+    lat: float = 0.0
+    lon: float = 0.0
+    altitude: float = 0.0
+    altitude_is_relative: bool = False
+    time_inside: float = 0.0
+    acceptance_radius: float = 0.0
+    yaw: float = 0.0
+    loiter_radius: float = 0.0
+    force_heading: bool = False
+    loiter_exit_xtrack: bool = False
+    land_precision: int = 0
+    params: list = field(default_factory=lambda: [0.0] * 7)
+    autocontinue: int = 1
+
+
+def px4_wrap_2pi(x: float) -> float:
+    """matrix::wrap_2pi (float): NaN stays NaN."""
+    x = f32(x)
+    if math.isnan(x) or 0.0 <= x < 2 * math.pi:
+        return x
+    return f32(x - 2 * math.pi * math.floor(x / (2 * math.pi)))
+
+
+class Px4Vehicle(MissionServer):
+    """PX4's MavlinkMissionManager (MAV_AUTOPILOT_PX4, MAVLink 2, int mode)."""
+
+    autopilot = M.MAV_AUTOPILOT_PX4
+    RETRY_TIMEOUT = 0.25            # MAVLINK_MISSION_RETRY_TIMEOUT_DEFAULT = 250000 us
+    PROTOCOL_TIMEOUT = 5.0          # MAVLINK_MISSION_PROTOCOL_TIMEOUT_DEFAULT = 5000000 us
+    MAX_COUNT = 500
+
+    def __init__(self, sysid=1, compid=1, **kw):
+        super().__init__(sysid, compid, **kw)
+        self.state = 'IDLE'
+        self.int_mode = True
+        self.items: list[Px4Item] = []
+        self.transfer: list = []
+        self.transfer_seq = self.transfer_count = 0
+        self.partner = (0, 0)
+        self.in_progress = False
+        self.time_last_sent = self.time_last_recv = 0.0
+        self.uploads_completed = 0
+        self.start()
+
+    def _ack(self, code, to=None):
+        sysid, compid = to or self.partner
+        self.conn.mav.mission_ack_send(sysid, compid, code, 0)
+
+    def _request(self, seq):
+        # MavlinkMissionManager::send_mission_request
+        self.time_last_sent = self.now()
+        if self.int_mode:
+            self.conn.mav.mission_request_int_send(self.partner[0], self.partner[1], seq, 0)
+        else:
+            self.conn.mav.mission_request_send(self.partner[0], self.partner[1], seq, 0)
+
+    def handle(self, msg):
+        if not self.for_us(msg) or getattr(msg, 'mission_type', 0) != 0:
+            return
+        src = (msg.get_srcSystem(), msg.get_srcComponent())
+        kind = msg.get_type()
+        if kind == 'MISSION_COUNT':
+            self._count(msg, src)
+        elif kind in ('MISSION_ITEM', 'MISSION_ITEM_INT'):
+            # handle_mission_item / handle_mission_item_int switch the int mode
+            self.int_mode = kind == 'MISSION_ITEM_INT'
+            self._item(msg, src)
+        elif kind == 'MISSION_ACK':
+            # handle_mission_ack
+            if src == self.partner:
+                if self.state == 'SENDLIST':
+                    self.state = 'IDLE'
+                elif self.state == 'GETLIST' and msg.type == M.MAV_MISSION_OPERATION_CANCELLED:
+                    self.state, self.in_progress = 'IDLE', False
+        elif kind == 'MISSION_REQUEST_LIST':
+            # handle_mission_request_list: a finished SENDLIST may restart
+            if self.state == 'SENDLIST' and self.transfer_seq == len(self.items):
+                self.state = 'IDLE'
+            if self.state == 'IDLE' or (self.state == 'SENDLIST' and src == self.partner):
+                self.time_last_recv = self.now()
+                self.state, self.partner, self.transfer_seq = 'SENDLIST', src, 0
+                self.conn.mav.mission_count_send(src[0], src[1], len(self.items), 0)
+                if not self.items:
+                    self.state = 'IDLE'
+            else:
+                self._ack(M.MAV_MISSION_ERROR, src)   # busy
+        elif kind in ('MISSION_REQUEST_INT', 'MISSION_REQUEST'):
+            self.int_mode = kind == 'MISSION_REQUEST_INT'
+            self._request_item(msg, src)
+
+    def _count(self, msg, src):
+        # MavlinkMissionManager::handle_mission_count
+        if self.state == 'IDLE':
+            self.time_last_recv = self.now()
+            if self.in_progress:
+                self._ack(M.MAV_MISSION_ERROR, src)
+                return
+            self.in_progress, self.partner = True, src
+            if msg.count > self.MAX_COUNT:
+                self._ack(M.MAV_MISSION_NO_SPACE)
+                self.in_progress = False
+                return
+            if msg.count == 0:
+                self.items = []
+                self._ack(M.MAV_MISSION_ACCEPTED)
+                self.in_progress = False
+                return
+            self.state, self.transfer_seq, self.transfer_count, self.transfer = 'GETLIST', 0, msg.count, []
+        elif self.state == 'GETLIST':
+            self.time_last_recv = self.now()
+            if src != self.partner:
+                self._ack(M.MAV_MISSION_ERROR, src)
+                return
+            if self.transfer_seq != 0:           # "busy, already receiving seq"
+                self._ack(M.MAV_MISSION_ERROR)
+                return
+        else:
+            self._ack(M.MAV_MISSION_ERROR, src)
+            return
+        self._request(self.transfer_seq)
+
+    def _item(self, msg, src):
+        # MavlinkMissionManager::handle_mission_item_both
+        if src != self.partner:
+            return
+        if self.state == 'GETLIST':
+            self.time_last_recv = self.now()
+            if msg.seq != self.transfer_seq:
+                return                           # "Item sequence not expected, ignore item"
+        elif self.state == 'IDLE':
+            if self.transfer_seq == msg.seq + 1:  # duplicate of the last item: the GCS lost our ACK
+                self._ack(M.MAV_MISSION_ACCEPTED)
+            else:
+                self._ack(M.MAV_MISSION_ERROR)
+            return
+        else:
+            self._ack(M.MAV_MISSION_ERROR)
+            return
+        item, ret = self._parse(msg)
+        if ret != M.MAV_MISSION_ACCEPTED:
+            self._ack(ret)
+            self.state, self.in_progress = 'IDLE', False
+            return
+        self.transfer.append(item)
+        self.transfer_seq = msg.seq + 1
+        if self.transfer_seq == self.transfer_count:
+            self.items = self.transfer
+            self.state, self.in_progress = 'IDLE', False
+            self.uploads_completed += 1
+            self._ack(M.MAV_MISSION_ACCEPTED)
+        else:
+            self._request(self.transfer_seq)
+
+    def _parse(self, msg):
+        """MavlinkMissionManager::parse_mavlink_mission_item (int mode) for the bridge's commands."""
+        frame, cmd = msg.frame, msg.command
+        global_frames = (0, 3) + ((5, 6) if self.int_mode else ())
+        if frame in global_frames:
+            if frame in (5, 6):
+                self.int_mode = True
+            it = Px4Item(cmd, frame)
+            it.lat, it.lon = (msg.x * 1e-7, msg.y * 1e-7) if self.int_mode else (float(msg.x), float(msg.y))
+            it.altitude = f32(msg.z)
+            it.altitude_is_relative = frame in (3, 6)
+            if cmd == 16:
+                it.time_inside, it.acceptance_radius = f32(msg.param1), f32(msg.param2)
+                it.yaw = px4_wrap_2pi(math.radians(msg.param4))
+            elif cmd == 19:
+                it.time_inside, it.force_heading = f32(msg.param1), msg.param2 > 0
+                it.loiter_radius, it.loiter_exit_xtrack = f32(msg.param3), msg.param4 > 0
+                it.yaw = px4_wrap_2pi(math.radians(msg.param4))
+            elif cmd == 21:
+                it.yaw = px4_wrap_2pi(math.radians(msg.param4))
+                it.land_precision = int(msg.param2) & 0xFF if math.isfinite(msg.param2) else 0
+            elif cmd == 22:
+                it.yaw = px4_wrap_2pi(math.radians(msg.param4))
+            else:
+                return None, M.MAV_MISSION_UNSUPPORTED
+        elif frame == 2:
+            it = Px4Item(cmd, 2, params=[f32(msg.param1), f32(msg.param2), f32(msg.param3), f32(msg.param4),
+                                         float(msg.x), float(msg.y), f32(msg.z)])
+            if cmd not in (178, 20):
+                return None, M.MAV_MISSION_UNSUPPORTED
+        else:
+            return None, M.MAV_MISSION_UNSUPPORTED_FRAME
+        it.autocontinue = msg.autocontinue
+        return it, M.MAV_MISSION_ACCEPTED
+
+    def _request_item(self, msg, src):
+        # MavlinkMissionManager::handle_mission_request_both
+        if src != self.partner or self.state != 'SENDLIST':
+            return                                # IDLE: "silently ignore"
+        self.time_last_recv = self.now()
+        if msg.seq == self.transfer_seq and self.transfer_seq < len(self.items):
+            self.transfer_seq += 1
+        elif msg.seq != self.transfer_seq - 1:
+            self.state = 'IDLE'
+            self._ack(M.MAV_MISSION_ERROR)
+            return
+        self._send_item(src, msg.seq)
+
+    def _send_item(self, src, seq):
+        """MavlinkMissionManager::send_mission_item + format_mavlink_mission_item (int mode)."""
+        it = self.items[seq]
+        p = [0.0, 0.0, 0.0, 0.0]
+        if it.frame == 2:
+            p = list(it.params[:4])
+            x, y, z = int(round(it.params[4])), int(round(it.params[5])), it.params[6]
+            frame = 2
+        else:
+            x, y, z = int(round(it.lat * 1e7)), int(round(it.lon * 1e7)), it.altitude
+            frame = (6 if self.int_mode else 3) if it.altitude_is_relative else (5 if self.int_mode else 0)
+            if it.nav_cmd == 16:
+                p = [it.time_inside, it.acceptance_radius, 0.0, f32(math.degrees(it.yaw))]
+            elif it.nav_cmd == 19:
+                p = [it.time_inside, float(it.force_heading), it.loiter_radius, float(it.loiter_exit_xtrack)]
+            elif it.nav_cmd == 21:
+                p = [0.0, float(it.land_precision), 0.0, f32(math.degrees(it.yaw))]
+            elif it.nav_cmd == 22:
+                p = [0.0, 0.0, 0.0, f32(math.degrees(it.yaw))]
+        self.time_last_sent = self.now()
+        self.conn.mav.mission_item_int_send(src[0], src[1], seq, frame, it.nav_cmd, 0, it.autocontinue, *p,
+                                            x, y, z, 0)
+
+    def update(self):
+        # MavlinkMissionManager::send: re-request after 250 ms, give up after 5 s without a message
+        now = self.now()
+        if self.state == 'GETLIST' and self.time_last_sent > 0 and now - self.time_last_sent > self.RETRY_TIMEOUT:
+            self._request(self.transfer_seq)
+        elif self.state != 'IDLE' and self.time_last_recv > 0 and now - self.time_last_recv > self.PROTOCOL_TIMEOUT:
+            self.state, self.in_progress = 'IDLE', False
