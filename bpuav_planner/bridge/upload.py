@@ -15,9 +15,12 @@ a lost item themselves. Quirks handled (docs/bridge.md, Quirks):
   MAV_MISSION_ERROR because it is no longer receiving, ``GCS_MAVLINK::handle_mission_item``;
   MAVSDK stays silent). Either way the mission is read back and compared:
   "accepted (confirmed by download)" or :class:`MissionOutcomeUnknown`.
-* A transfer the vehicle abandons (silence, or its OPERATION_CANCELLED) is
-  cancelled with MISSION_ACK(OPERATION_CANCELLED) and restarted from
-  MISSION_COUNT, ``restarts`` times.
+* A transfer the vehicle abandons (silence, its OPERATION_CANCELLED, or its
+  MAV_MISSION_ERROR to a resent item once it stopped receiving) is cancelled
+  with MISSION_ACK(OPERATION_CANCELLED) and restarted from MISSION_COUNT,
+  ``restarts`` times; so are unanswered COUNTs to a vehicle already heard.
+  A vehicle still answering resent items with INVALID_SEQUENCE is alive and
+  is given up to ``_MIDWAY_STALL_S`` for its own re-request.
 
 The vehicle is the first autopilot heard (HEARTBEAT with an autopilot other
 than MAV_AUTOPILOT_INVALID and a type other than MAV_TYPE_GCS) unless a target
@@ -59,6 +62,11 @@ _SEQ_CHECKED = (M.MAV_AUTOPILOT_ARDUPILOTMEGA, M.MAV_AUTOPILOT_PX4)
 #: Resend interval for an unanswered item to a seq-checking server, and for download requests
 #: (MAVSDK's server gives up an outgoing transfer when no request follows an item within 0.5 s).
 _RESEND_INTERVAL = 0.25
+#: How long a seq-checking vehicle that still answers the resent item may go without requesting the next
+#: one before the transfer is restarted. ArduPilot re-requests only every 1 s (``MissionItemProtocol::update``,
+#: wp_recv_timeout_ms) and cancels 8 s after its last accepted item (upload_timeout_ms): 5 s covers five
+#: of its re-requests and restarts before it gives up.
+_MIDWAY_STALL_S = 5.0
 
 
 class UploadError(RuntimeError):
@@ -282,7 +290,8 @@ class MissionLink:
         heartbeat period for others: more than one autopilot system is an
         error naming them all (:class:`VehicleNotFound`).
         """
-        deadline = time.monotonic() + self.timeout * (self.retries + 1)
+        window = self.discovery_window()
+        deadline = time.monotonic() + window
         self._heartbeat(force=True)
         while self.vehicle is None:
             if self.system is None and self.heard:
@@ -300,9 +309,14 @@ class MissionLink:
             left = deadline - time.monotonic()
             if left <= 0.0:
                 raise VehicleNotFound(f'no HEARTBEAT from {self._name()} on {self.connection} within '
-                                      f'{self.timeout * (self.retries + 1):g} s ({self._heard_note()})')
+                                      f'{window:g} s ({self._heard_note()})')
             self._receive(['HEARTBEAT'], None, left, any_autopilot=True)
         return self.vehicle
+
+    def discovery_window(self) -> float:
+        """How long :meth:`wait_vehicle` listens: ``retries + 1`` tries of ``timeout``, but at least as
+        many of the vehicle's 1 Hz heartbeats, so that a short timeout on a lossy link still hears one."""
+        return (self.retries + 1) * max(self.timeout, _HEARTBEAT_PERIOD)
 
     def _ensure_target(self) -> None:
         """Discover the vehicle when no target was given; server-side links cannot send before it is heard."""
@@ -368,9 +382,11 @@ class MissionLink:
         pushed = -1
         requests = 0
         resent_last = False
+        resent_midway = False
         silent = 0
         quiet = 0.0
         patience = self.timeout * (self.retries + 1)
+        stall_since = time.monotonic()
         self.conn.mav.mission_count_send(self.target[0], self.target[1], n, mission_type)
         while True:
             midway = bool(sent) and n - 1 not in sent
@@ -382,6 +398,10 @@ class MissionLink:
                     # No request yet: repeat the COUNT (ArduPilot restarts, PX4 re-requests item 0 while
                     # _transfer_seq == 0, MAVSDK's server ignores it while its transfer runs).
                     if silent > self.retries:
+                        if vehicle is not None:
+                            # a vehicle heard on the link: the COUNTs or its requests were lost, try again
+                            raise _Abandoned(f'no MISSION_REQUEST for MISSION_COUNT from {self._name()} on '
+                                             f'{self.connection} after {silent} tries of {self.timeout:g} s')
                         raise self._timeout_error(MissionTimeout, 'MISSION_REQUEST for MISSION_COUNT', silent)
                     counter[0] += 1
                     self.conn.mav.mission_count_send(self.target[0], self.target[1], n, mission_type)
@@ -395,24 +415,37 @@ class MissionLink:
                     self._send_item(items[n - 1], mission_type, False)
                 else:
                     quiet += wait
-                    if quiet >= patience - 1e-9:
+                    stalled = time.monotonic() - stall_since
+                    if quiet >= patience - 1e-9 or stalled >= max(patience, _MIDWAY_STALL_S):
                         raise _Abandoned(f'no MISSION_REQUEST after item {last} from {self._name()} on '
-                                         f'{self.connection} for {patience:g} s')
+                                         f'{self.connection} for {max(quiet, stalled):.3g} s')
                     if seq_checked:
                         counter[0] += 1
+                        resent_midway = True
                         self._send_item(items[last], mission_type, False)
                 continue
             if msg.get_type() == 'MISSION_ACK' and msg.type == M.MAV_MISSION_INVALID_SEQUENCE and sent:
                 # ArduPilot's answer to a repeated item, never a final answer (QGroundControl ignores
                 # it too): it already holds item `last` and waits for the next one, which it gets at
-                # once instead of after its 1 s re-request. It does not count as an answer.
+                # once instead of after its 1 s re-request. The vehicle is alive, so the silence
+                # restarts (also for the final ACK, when the push was the last item), but the
+                # stall since the last request stays bounded (_MIDWAY_STALL_S).
+                silent, quiet = 0, 0.0
                 if seq_checked and midway and pushed != last:
                     pushed = last = last + 1
                     counter[0] += 1
                     self._send_item(items[last], mission_type, False)
                     sent.add(last)
                 continue
+            if msg.get_type() == 'MISSION_ACK' and msg.type == M.MAV_MISSION_ERROR and midway and resent_midway:
+                # ArduPilot (GCS_MAVLINK::handle_mission_item) and PX4 (handle_mission_item_both) answer an
+                # item with MAV_MISSION_ERROR once they stopped receiving: they gave the transfer up and
+                # their OPERATION_CANCELLED was lost. The item resent had been accepted before, so this
+                # is no rejection of the mission: start again.
+                raise _Abandoned(f'{self._name()} stopped receiving after {len(sent)} of {n} items '
+                                 '(MAV_MISSION_ERROR to a resent item)')
             silent, quiet = 0, 0.0
+            stall_since, resent_midway = time.monotonic(), False
             if msg.get_type() == 'MISSION_ACK':
                 if msg.type == M.MAV_MISSION_ACCEPTED:
                     if n - 1 not in sent:

@@ -130,3 +130,20 @@ class DropRelay(UdpRelay):
             self.dropped.append(key + (self.counts[key],))
             return False
         return True
+
+
+class FilterRelay(UdpRelay):
+    """Drops the datagrams ``drop(direction, packet)`` picks, for rules a count cannot express
+    (say, "the vehicle's OPERATION_CANCELLED"); records what it dropped."""
+
+    def __init__(self, vehicle_port, drop):
+        super().__init__(vehicle_port)
+        self.drop = drop
+        self.dropped = []
+        self.start()
+
+    def passes(self, direction, packet):
+        if self.drop(direction, packet):
+            self.dropped.append((direction, mavlink_msgid(packet)))
+            return False
+        return True

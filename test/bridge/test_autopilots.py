@@ -9,7 +9,7 @@ import pytest
 from ardupilot_vehicle import ArduPilotVehicle
 from px4_vehicle import Px4Vehicle
 from pymavlink import mavutil
-from relays import DropRelay, RandomLossRelay
+from relays import DropRelay, FilterRelay, RandomLossRelay
 
 from bpuav_planner.bridge.geodesy import Origin
 from bpuav_planner.bridge.link_settings import UploadSettingError
@@ -30,7 +30,7 @@ ORIGIN = Origin(47.397742, 8.545594, 488.0)
 PATH = np.array([[0, 0, 45.837], [100, 100, 45.8], [200, 200, 60.0], [300, 200, 52.074], [400, 300, 30.0],
                  [500, 300, 41.0], [600, 400, 0.0]])
 UHPS = np.array([[310.0, 190.0, 0.0]])
-ID_REQUEST, ID_REQUEST_INT, ID_ITEM_INT, ID_ACK = 40, 51, 73, 47
+ID_REQUEST, ID_REQUEST_INT, ID_ITEM_INT, ID_ACK, ID_COUNT = 40, 51, 73, 47, 44
 
 
 def plan_for(autopilot, **kw):
@@ -79,6 +79,80 @@ def test_invalid_sequence_in_mid_transfer_is_not_a_rejection(make):
     assert not [m for m in vehicle.seen if m.get_type() == 'MISSION_ACK']      # the GCS never cancelled
     assert sum(1 for m in vehicle.seen if m.get_type() == 'MISSION_ITEM_INT' and m.seq == 1) == 2
     assert vehicle.uploads_completed == 1
+
+
+def test_an_ardupilot_that_answers_resent_items_is_waited_for_not_restarted(make):
+    # ArduPilot re-requests a lost item only every 1 s (MissionItemProtocol::update, wp_recv_timeout_ms)
+    # and answers each resent item with INVALID_SEQUENCE meanwhile. Four requests lost in a row (item 5's,
+    # then item 6's after the bridge pushed 5, and its re-requests at +1 s and +2 s) stall the transfer
+    # for 3 s, longer than timeout x (retries + 1) = 2 s of silence, but the vehicle is answering: the
+    # bridge waits for the re-request at +3 s instead of starting the 11 items again.
+    vehicle = make(ArduPilotVehicle)
+    drops = [('down', ID_REQUEST, k) for k in (6, 7, 8, 9)]
+    relay = make(DropRelay, vehicle.port, drops)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=3)
+    assert relay.dropped == drops
+    assert report.outcome == 'accepted' and report.restarts == 0 and vehicle.uploads_completed == 1
+    assert sum(1 for m in vehicle.seen if m.get_type() == 'MISSION_COUNT') == 1
+
+
+def test_a_pushed_last_item_that_is_lost_is_resent_not_taken_for_a_lost_ack(make):
+    # Item 10's request lost: the bridge resends item 9, ArduPilot answers INVALID_SEQUENCE, the bridge
+    # pushes item 10, and that is lost too. The wait for the final ACK starts afresh from that answer,
+    # so item 10 is resent and accepted; counting the silence before it as well, the bridge took the
+    # ACK for lost after one timeout and asked for a download ArduPilot denies while it still receives.
+    vehicle = make(ArduPilotVehicle)
+    drops = [('down', ID_REQUEST, 11), ('up', ID_ITEM_INT, 12)]
+    relay = make(DropRelay, vehicle.port, drops)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=1)
+    assert relay.dropped == drops
+    assert report.outcome == 'accepted' and report.restarts == 0 and vehicle.uploads_completed == 1
+
+
+def test_discovery_outlasts_lost_heartbeats_with_a_short_timeout(make):
+    # timeout 0.5 s x 4 tries would listen 2 s, two of the vehicle's 1 Hz heartbeats; the window is
+    # at least retries + 1 heartbeat periods, so the 4th heartbeat (3 s) is heard.
+    vehicle = make(ArduPilotVehicle)
+    drops = [('down', 0, k) for k in (1, 2, 3)]            # HEARTBEAT is message 0
+    relay = make(DropRelay, vehicle.port, drops)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=3)
+    assert relay.dropped == drops and report.vehicle.startswith('1/1')
+    assert vehicle.uploads_completed == 1
+
+
+def test_lost_counts_to_a_heard_vehicle_restart_the_transfer(make):
+    # The vehicle's heartbeat was heard, so four unanswered MISSION_COUNTs are a lossy link, not an
+    # absent vehicle: the transfer is cancelled and begun again (restarts), not given up.
+    vehicle = make(ArduPilotVehicle)
+    drops = [('up', ID_COUNT, k) for k in (1, 2, 3, 4)]
+    relay = make(DropRelay, vehicle.port, drops)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.3, retries=3)
+    assert relay.dropped == drops
+    assert report.outcome == 'accepted' and report.restarts == 1 and vehicle.uploads_completed == 1
+
+
+def test_an_ardupilot_that_gave_the_transfer_up_is_restarted_not_called_a_rejection(make):
+    # ArduPilot cancels a transfer upload_timeout_ms after its last accepted item (MissionItemProtocol::
+    # update; 8 s, shortened here to 1 s) and answers later items with MAV_MISSION_ERROR, as it is no
+    # longer receiving (GCS_MAVLINK::handle_mission_item). With its OPERATION_CANCELLED lost, the
+    # bridge sees that ERROR answer a resent item it had accepted before: a restart, not a rejection.
+    vehicle = make(ArduPilotVehicle)
+    vehicle.UPLOAD_TIMEOUT = 1.0
+    requests = {'n': 0}
+
+    def drop(direction, packet):
+        if direction != 'down':
+            return False
+        msg = M.MAVLink(None).parse_char(packet)
+        if msg.get_type() == 'MISSION_REQUEST':
+            requests['n'] += 1
+            return 6 <= requests['n'] <= 9                  # stall the transfer as above
+        return msg.get_type() == 'MISSION_ACK' and msg.type == M.MAV_MISSION_OPERATION_CANCELLED
+
+    relay = make(FilterRelay, vehicle.port, drop)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=3)
+    assert ('down', ID_ACK) in relay.dropped                # its cancel was lost
+    assert report.outcome == 'accepted' and report.restarts == 1 and vehicle.uploads_completed == 1
 
 
 # ------------------------------------------------------------------------------------ the lost final ACK

@@ -72,8 +72,9 @@ def test_udpin_waits_for_the_vehicle_heartbeat(mavsdk_vehicle, udp_port):
 
 def test_no_vehicle_times_out_fast_with_a_clear_error(udp_port):
     with pytest.raises(MissionTimeout, match=r'no MISSION_REQUEST for MISSION_COUNT from vehicle 1/1 .* '
-                                             r'after 3 tries of 0.1 s'):
+                                             r'after 3 tries of 0.1 s') as info:
         upload_mission(plan_for('px4'), f'udpout:127.0.0.1:{udp_port}', target_system=1, timeout=0.1, retries=2)
+    assert 'transfers' not in str(info.value)       # never heard: no restarts, 0.3 s in all
 
 
 def test_no_vehicle_on_udpin_times_out_waiting_for_its_heartbeat(udp_port):

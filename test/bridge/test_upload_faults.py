@@ -71,12 +71,16 @@ def test_a_vehicle_that_never_stops_requesting_is_given_up_on(fake_vehicle):
 
 
 def test_silent_vehicle_times_out_after_the_retries(fake_vehicle):
+    # It heartbeats, so unanswered COUNTs may be a lossy link: each transfer sends the COUNT
+    # retries + 1 times, and the transfer is cancelled and begun again `restarts` (2) times.
     vehicle = fake_vehicle('silent')
-    with pytest.raises(MissionTimeout, match='after 3 tries of 0.1 s'):
+    with pytest.raises(MissionTimeout, match=r'after 3 tries of 0.1 s \(after 3 transfers from MISSION_COUNT\)'):
         upload(vehicle, timeout=0.1, retries=2)
     vehicle.close()
-    counts = [m for m in vehicle.seen if m.get_type() == 'MISSION_COUNT']
-    assert len(counts) == 3                      # the COUNT was resent twice
+    kinds = [m.get_type() for m in vehicle.seen if m.get_type() in ('MISSION_COUNT', 'MISSION_ACK')]
+    assert kinds == (['MISSION_COUNT'] * 3 + ['MISSION_ACK']) * 3
+    assert all(m.type == mavutil.mavlink.MAV_MISSION_OPERATION_CANCELLED for m in vehicle.seen
+               if m.get_type() == 'MISSION_ACK')
 
 
 def test_replies_from_another_system_are_ignored(fake_vehicle):
