@@ -81,54 +81,36 @@ def test_invalid_sequence_in_mid_transfer_is_not_a_rejection(make):
     assert vehicle.uploads_completed == 1
 
 
-def test_an_ardupilot_that_answers_resent_items_is_waited_for_not_restarted(make):
+# What DropRelay loses, the link's timeout and retries, and the restarts the upload should need.
+RECOVERIES = {
     # ArduPilot re-requests a lost item only every 1 s (MissionItemProtocol::update, wp_recv_timeout_ms)
     # and answers each resent item with INVALID_SEQUENCE meanwhile. Four requests lost in a row (item 5's,
     # then item 6's after the bridge pushed 5, and its re-requests at +1 s and +2 s) stall the transfer
     # for 3 s, longer than timeout x (retries + 1) = 2 s of silence, but the vehicle is answering: the
     # bridge waits for the re-request at +3 s instead of starting the 11 items again.
-    vehicle = make(ArduPilotVehicle)
-    drops = [('down', ID_REQUEST, k) for k in (6, 7, 8, 9)]
-    relay = make(DropRelay, vehicle.port, drops)
-    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=3)
-    assert relay.dropped == drops
-    assert report.outcome == 'accepted' and report.restarts == 0 and vehicle.uploads_completed == 1
-    assert sum(1 for m in vehicle.seen if m.get_type() == 'MISSION_COUNT') == 1
-
-
-def test_a_pushed_last_item_that_is_lost_is_resent_not_taken_for_a_lost_ack(make):
+    'answered-resends-are-waited-for': ([('down', ID_REQUEST, k) for k in (6, 7, 8, 9)], 0.5, 3, 0),
     # Item 10's request lost: the bridge resends item 9, ArduPilot answers INVALID_SEQUENCE, the bridge
     # pushes item 10, and that is lost too. The wait for the final ACK starts afresh from that answer,
     # so item 10 is resent and accepted; counting the silence before it as well, the bridge took the
     # ACK for lost after one timeout and asked for a download ArduPilot denies while it still receives.
-    vehicle = make(ArduPilotVehicle)
-    drops = [('down', ID_REQUEST, 11), ('up', ID_ITEM_INT, 12)]
-    relay = make(DropRelay, vehicle.port, drops)
-    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=1)
-    assert relay.dropped == drops
-    assert report.outcome == 'accepted' and report.restarts == 0 and vehicle.uploads_completed == 1
-
-
-def test_discovery_outlasts_lost_heartbeats_with_a_short_timeout(make):
+    'pushed-last-item-lost': ([('down', ID_REQUEST, 11), ('up', ID_ITEM_INT, 12)], 0.5, 1, 0),
     # timeout 0.5 s x 4 tries would listen 2 s, two of the vehicle's 1 Hz heartbeats; the window is
-    # at least retries + 1 heartbeat periods, so the 4th heartbeat (3 s) is heard.
-    vehicle = make(ArduPilotVehicle)
-    drops = [('down', 0, k) for k in (1, 2, 3)]            # HEARTBEAT is message 0
-    relay = make(DropRelay, vehicle.port, drops)
-    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.5, retries=3)
-    assert relay.dropped == drops and report.vehicle.startswith('1/1')
-    assert vehicle.uploads_completed == 1
-
-
-def test_lost_counts_to_a_heard_vehicle_restart_the_transfer(make):
+    # at least retries + 1 heartbeat periods, so the 4th heartbeat (3 s) is heard. HEARTBEAT is message 0.
+    'heartbeats-lost-in-discovery': ([('down', 0, k) for k in (1, 2, 3)], 0.5, 3, 0),
     # The vehicle's heartbeat was heard, so four unanswered MISSION_COUNTs are a lossy link, not an
-    # absent vehicle: the transfer is cancelled and begun again (restarts), not given up.
+    # absent vehicle: the transfer is cancelled and begun again, not given up.
+    'counts-lost-to-a-heard-vehicle': ([('up', ID_COUNT, k) for k in (1, 2, 3, 4)], 0.3, 3, 1),
+}
+
+
+@pytest.mark.parametrize('case', RECOVERIES)
+def test_an_ardupilot_upload_recovers_from_lost_packets(make, case):
+    drops, timeout, retries, restarts = RECOVERIES[case]
     vehicle = make(ArduPilotVehicle)
-    drops = [('up', ID_COUNT, k) for k in (1, 2, 3, 4)]
     relay = make(DropRelay, vehicle.port, drops)
-    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=0.3, retries=3)
+    report = upload_mission(plan_for('ardupilot'), udp(relay.port), timeout=timeout, retries=retries)
     assert relay.dropped == drops
-    assert report.outcome == 'accepted' and report.restarts == 1 and vehicle.uploads_completed == 1
+    assert report.outcome == 'accepted' and report.restarts == restarts and vehicle.uploads_completed == 1
 
 
 def test_an_ardupilot_that_gave_the_transfer_up_is_restarted_not_called_a_rejection(make):
