@@ -35,7 +35,6 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import dataclass
 from functools import partial
 
 os.environ['MAVLINK20'] = '1'  # before mavutil picks its dialect: MAVLink 2 carries mission_type
@@ -46,6 +45,18 @@ from pymavlink import mavutil  # noqa: E402
 from bpuav_planner.bridge.link_settings import UploadSettingError, check_target, parse_connection  # noqa: E402
 from bpuav_planner.bridge.mission import FILE_FRAME, MissionItem, MissionPlan  # noqa: E402
 from bpuav_planner.bridge.readback import DESCRIPTION, normalisation_for, readback_matches  # noqa: E402
+from bpuav_planner.bridge.upload_outcome import (  # noqa: E402
+    AckLost,
+    MissionOutcomeUnknown,
+    MissionProtocolError,
+    MissionRejected,
+    MissionTimeout,
+    UploadError,
+    UploadReport,
+    Vehicle,
+    VehicleNotFound,
+    VerificationError,
+)
 
 if mavutil.mavlink.WIRE_PROTOCOL_VERSION != '2.0':
     mavutil.set_dialect(mavutil.current_dialect)  # mavutil was imported earlier without MAVLINK20
@@ -69,91 +80,12 @@ _RESEND_INTERVAL = 0.25
 _MIDWAY_STALL_S = 5.0
 
 
-class UploadError(RuntimeError):
-    """A mission transfer did not complete; the vehicle's mission is not known to be the one sent."""
-
-
-class MissionTimeout(UploadError):
-    """The vehicle did not answer within timeout × (retries + 1)."""
-
-
-class VehicleNotFound(MissionTimeout):
-    """No autopilot HEARTBEAT (or more than one autopilot, and none chosen); names the systems heard."""
-
-
-class AckLost(MissionTimeout):
-    """Every item was sent but no final MISSION_ACK came: the vehicle may or may not hold the mission.
-
-    :func:`upload_mission` settles this by downloading the mission back.
-    """
-
-
-class MissionOutcomeUnknown(AckLost):
-    """The final ACK was lost or ambiguous and the download meant to settle it failed too."""
-
-
-class MissionRejected(UploadError):
-    """The vehicle answered MISSION_ACK with an error code of MAV_MISSION_RESULT."""
-
-    def __init__(self, code: int, stage: str):
-        entry = M.enums['MAV_MISSION_RESULT'].get(code)
-        self.code = code
-        self.name = entry.name if entry is not None else f'unknown MAV_MISSION_RESULT {code}'
-        description = entry.description if entry is not None else 'not in the MAVLink enum'
-        super().__init__(f'vehicle rejected the mission {stage}: {self.name} ({code}): {description}')
-
-
-class MissionProtocolError(UploadError):
-    """The vehicle broke the protocol: out-of-range seq, or an early ACK (partial upload)."""
-
-
-class VerificationError(UploadError):
-    """The mission downloaded back differs from the one uploaded."""
-
-
 class _Abandoned(UploadError):
     """The vehicle went silent or cancelled in the middle of a transfer: worth a restart."""
 
 
 class _FinalAckAmbiguous(UploadError):
     """An error ACK to a resent last item: ArduPilot's answer once it already holds the mission."""
-
-
-@dataclass(frozen=True)
-class Vehicle:
-    """An autopilot heard on the link: ids, MAV_AUTOPILOT, MAV_TYPE and whether it speaks MAVLink 2."""
-
-    system: int
-    component: int
-    autopilot: int
-    type: int
-    mavlink2: bool
-
-    def __str__(self) -> str:
-        ap = M.enums['MAV_AUTOPILOT'].get(self.autopilot)
-        kind = M.enums['MAV_TYPE'].get(self.type)
-        return (f'{self.system}/{self.component} ({ap.name if ap else self.autopilot}, '
-                f'{kind.name if kind else self.type})')
-
-
-@dataclass(frozen=True)
-class UploadReport:
-    """Outcome of a successful upload.
-
-    ``outcome``: 'accepted' (MISSION_ACK ACCEPTED) or 'accepted (confirmed by
-    download)' (the final ACK was lost or ambiguous and the read-back matched).
-    ``normalisation``: what the read-back comparison allowed for ('' when
-    nothing was downloaded). ``restarts``: transfers begun again from MISSION_COUNT.
-    """
-
-    items: int
-    duration_s: float
-    retransmissions: int
-    verified: bool
-    outcome: str = 'accepted'
-    normalisation: str = ''
-    vehicle: str = ''
-    restarts: int = 0
 
 
 def _floats_equal(a: float, b: float) -> bool:
